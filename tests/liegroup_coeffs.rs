@@ -1,0 +1,36 @@
+//! The Jacobian coefficient functions against a 120-digit mpmath table
+//! (`assets/reference/liegroup/coeffs.csv`, made by `scripts/reference/liegroup_coeffs.py`).
+//!
+//! Tolerance 4e-16 relative over θ ∈ [1e-8, π]: about two units in the last place, what a
+//! series evaluated with one final rounding can reach; the closed forms miss it by up to
+//! ten orders of magnitude at small θ.
+
+use liegroup::coeffs;
+
+const TABLE: &str = include_str!("../assets/reference/liegroup/coeffs.csv");
+
+#[test]
+fn coefficients_match_high_precision_table() {
+    let names = ["a", "b", "c", "q1", "q2"];
+    let funcs = [coeffs::a, coeffs::b, coeffs::c, coeffs::q1, coeffs::q2];
+    let mut worst = [(0.0_f64, 0.0_f64); 5];
+    let mut rows = 0;
+    for line in TABLE.lines().skip(1) {
+        let cols: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+        let theta = cols[0];
+        for k in 0..5 {
+            let err = ((funcs[k](theta) - cols[k + 1]) / cols[k + 1]).abs();
+            if err > worst[k].0 {
+                worst[k] = (err, theta);
+            }
+        }
+        rows += 1;
+    }
+    assert!(rows > 1000, "table has {rows} rows");
+    for k in 0..5 {
+        eprintln!("{}: max rel err {:.3e} at theta = {}", names[k], worst[k].0, worst[k].1);
+    }
+    for k in 0..5 {
+        assert!(worst[k].0 <= 4e-16, "{}: {:e} at theta = {}", names[k], worst[k].0, worst[k].1);
+    }
+}
