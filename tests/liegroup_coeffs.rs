@@ -28,9 +28,18 @@ fn coefficients_match_high_precision_table() {
     }
     assert!(rows > 1000, "table has {rows} rows");
     for k in 0..5 {
-        eprintln!("{}: max rel err {:.3e} at theta = {}", names[k], worst[k].0, worst[k].1);
+        eprintln!(
+            "{}: max rel err {:.3e} at theta = {}",
+            names[k], worst[k].0, worst[k].1
+        );
     }
     for k in 0..5 {
-        assert!(worst[k].0 <= 4e-16, "{}: {:e} at theta = {}", names[k], worst[k].0, worst[k].1);
+        assert!(
+            worst[k].0 <= 4e-16,
+            "{}: {:e} at theta = {}",
+            names[k],
+            worst[k].0,
+            worst[k].1
+        );
     }
 }

@@ -99,14 +99,21 @@ fn so3_matches_sophus() {
         worst[1] = worst[1].max(e);
         // and it maps back onto the matrix
         let back = (SO3::exp(&r.log()).matrix() - m3(&c.matrix)).abs().max();
-        assert!(back < MAT_TOL, "exp(log(R)) off by {back:e} for {:?}", c.matrix);
+        assert!(
+            back < MAT_TOL,
+            "exp(log(R)) off by {back:e} for {:?}",
+            c.matrix
+        );
     }
     for c in &f.so3_compose {
         let ab = SO3::from_matrix(&m3(&c.ma)).unwrap() * SO3::from_matrix(&m3(&c.mb)).unwrap();
         worst[2] = worst[2].max((ab.matrix() - m3(&c.matrix)).abs().max());
         worst[3] = worst[3].max(log_distance(&ab.log(), &c.log) / c.log.norm().max(1.0));
     }
-    eprintln!("SO3 vs Sophus: exp {:.2e}, log {:.2e}, compose {:.2e}, log∘compose {:.2e}", worst[0], worst[1], worst[2], worst[3]);
+    eprintln!(
+        "SO3 vs Sophus: exp {:.2e}, log {:.2e}, compose {:.2e}, log∘compose {:.2e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
     assert!(worst[0] <= MAT_TOL && worst[2] <= MAT_TOL, "{worst:?}");
     assert!(worst[1] <= LOG_TOL && worst[3] <= LOG_TOL, "{worst:?}");
 }
@@ -123,8 +130,12 @@ fn se3_matches_sophus() {
     for c in &f.se3_exp {
         let theirs = m4(&c.matrix);
         let mut exact = Matrix4::identity();
-        exact.fixed_view_mut::<3, 3>(0, 0).copy_from(&m3(&c.exact_rotation));
-        exact.fixed_view_mut::<3, 1>(0, 3).copy_from(&c.exact_translation);
+        exact
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&m3(&c.exact_rotation));
+        exact
+            .fixed_view_mut::<3, 1>(0, 3)
+            .copy_from(&c.exact_translation);
         let ours = SE3::exp(&c.xi).matrix();
         worst_exact = worst_exact.max((ours - exact).abs().max() / scale(&exact));
         if (theirs - exact).abs().max() / scale(&exact) > MAT_TOL {
@@ -133,9 +144,15 @@ fn se3_matches_sophus() {
         }
         worst[0] = worst[0].max((ours - theirs).abs().max() / scale(&theirs));
     }
-    eprintln!("SE3 exp vs exact {worst_exact:.2e}; Sophus outside tolerance of exact in {sophus_off} of {} cases", f.se3_exp.len());
+    eprintln!(
+        "SE3 exp vs exact {worst_exact:.2e}; Sophus outside tolerance of exact in {sophus_off} of {} cases",
+        f.se3_exp.len()
+    );
     assert!(worst_exact <= MAT_TOL, "SE3 exp vs exact: {worst_exact:e}");
-    assert!(sophus_off < f.se3_exp.len() / 4, "too few cases left to compare with Sophus");
+    assert!(
+        sophus_off < f.se3_exp.len() / 4,
+        "too few cases left to compare with Sophus"
+    );
     for c in &f.se3_log {
         let x = SE3::from_matrix(&m4(&c.matrix)).unwrap();
         let ours = x.log();
@@ -143,7 +160,10 @@ fn se3_matches_sophus() {
         if (theta - std::f64::consts::PI).abs() < 1e-12 {
             // ±φ ambiguity: only the round trip is defined
             let back = (SE3::exp(&ours).matrix() - m4(&c.matrix)).abs().max();
-            assert!(back <= MAT_TOL * scale(&m4(&c.matrix)), "round trip at π: {back:e}");
+            assert!(
+                back <= MAT_TOL * scale(&m4(&c.matrix)),
+                "round trip at π: {back:e}"
+            );
             continue;
         }
         let e = (ours - c.xi).norm() / c.xi.norm().max(1.0);
@@ -158,7 +178,10 @@ fn se3_matches_sophus() {
             worst[3] = worst[3].max((ab.log() - c.log).norm() / c.log.norm().max(1.0));
         }
     }
-    eprintln!("SE3 vs Sophus: exp {:.2e}, log {:.2e}, compose {:.2e}, log∘compose {:.2e}", worst[0], worst[1], worst[2], worst[3]);
+    eprintln!(
+        "SE3 vs Sophus: exp {:.2e}, log {:.2e}, compose {:.2e}, log∘compose {:.2e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
     assert!(worst[0] <= MAT_TOL && worst[2] <= MAT_TOL, "{worst:?}");
     assert!(worst[1] <= LOG_TOL && worst[3] <= LOG_TOL, "{worst:?}");
 }

@@ -175,9 +175,9 @@ fn terms(x: f64, tiers: &[(f64, usize)], all: usize) -> usize {
 }
 
 /// Tiers (x = θ² upper bound, number of terms) for the factorial-type series a, b, q1, q2.
-const FACTORIAL_TIERS: [(f64, usize); 3] = [(1e-4, 4), (1e-2, 6), (0.25, 8)];
+const FACTORIAL_TIERS: [(f64, usize); 5] = [(1e-4, 4), (1e-2, 6), (0.25, 8), (1.0, 10), (4.0, 13)];
 /// Tiers for the Bernoulli-type series c (convergence ratio x/(4π²)).
-const BERNOULLI_TIERS: [(f64, usize); 3] = [(1e-4, 4), (1e-2, 6), (0.25, 10)];
+const BERNOULLI_TIERS: [(f64, usize); 5] = [(1e-4, 4), (1e-2, 6), (0.25, 10), (1.0, 13), (4.0, 19)];
 
 /// (1 − cos θ)/θ², the coefficient of Φ in the left Jacobian. Tends to 1/2 as θ → 0.
 ///
@@ -259,9 +259,24 @@ mod tests {
     #[test]
     fn golden_rows() {
         let rows = [
-            (1.0, 0.45969769413186028, 0.15852901519210349, 0.08475613914377404),
-            (2.0, 0.3540367091367856, 0.13633782164678979, 0.089476846016417324),
-            (3.0, 0.2211102774000495, 0.10588444414593084, 0.09929197039400237),
+            (
+                1.0,
+                0.45969769413186028,
+                0.15852901519210349,
+                0.08475613914377404,
+            ),
+            (
+                2.0,
+                0.3540367091367856,
+                0.13633782164678979,
+                0.089476846016417324,
+            ),
+            (
+                3.0,
+                0.2211102774000495,
+                0.10588444414593084,
+                0.09929197039400237,
+            ),
         ];
         for (t, ea, eb, ec) in rows {
             assert!(((a(t) - ea) / ea).abs() < 4e-16, "a({t})");
@@ -279,9 +294,15 @@ mod tests {
             let (l, h) = (f(lo), f(hi));
             assert!(((l - h) / l).abs() < 1e-14, "jump {l} vs {h}");
         }
-        let (l, h) = (a(A_SERIES_MAX_THETA * (1.0 - 1e-15)), a(A_SERIES_MAX_THETA * (1.0 + 1e-15)));
+        let (l, h) = (
+            a(A_SERIES_MAX_THETA * (1.0 - 1e-15)),
+            a(A_SERIES_MAX_THETA * (1.0 + 1e-15)),
+        );
         assert!(((l - h) / l).abs() < 1e-14, "jump of a: {l} vs {h}");
-        let (l, h) = (c(C_SERIES_MAX_THETA * (1.0 - 1e-15)), c(C_SERIES_MAX_THETA * (1.0 + 1e-15)));
+        let (l, h) = (
+            c(C_SERIES_MAX_THETA * (1.0 - 1e-15)),
+            c(C_SERIES_MAX_THETA * (1.0 + 1e-15)),
+        );
         assert!(((l - h) / l).abs() < 1e-14, "jump of c: {l} vs {h}");
     }
 }

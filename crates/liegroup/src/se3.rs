@@ -32,7 +32,10 @@ pub struct SE3 {
 /// Splits ξ into (ρ, φ).
 #[inline]
 fn split(xi: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    (xi.fixed_rows::<3>(0).into_owned(), xi.fixed_rows::<3>(3).into_owned())
+    (
+        xi.fixed_rows::<3>(0).into_owned(),
+        xi.fixed_rows::<3>(3).into_owned(),
+    )
 }
 
 /// Joins (ρ, φ) into ξ.
@@ -53,6 +56,7 @@ fn upper_block(a: &Matrix3<f64>, b: &Matrix3<f64>, d: &Matrix3<f64>) -> Matrix6<
 
 impl SE3 {
     /// The identity motion.
+    #[inline]
     pub fn identity() -> Self {
         Self {
             rotation: SO3::identity(),
@@ -61,8 +65,12 @@ impl SE3 {
     }
 
     /// A motion from its rotation and translation (m).
+    #[inline]
     pub fn new(rotation: SO3, translation: Vector3<f64>) -> Self {
-        debug_assert!(translation.iter().all(|c| c.is_finite()), "non-finite translation");
+        debug_assert!(
+            translation.iter().all(|c| c.is_finite()),
+            "non-finite translation"
+        );
         Self {
             rotation,
             translation,
@@ -70,13 +78,21 @@ impl SE3 {
     }
 
     /// From a nalgebra isometry (trusted to hold a unit quaternion).
+    #[inline]
     pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
-        Self::new(SO3::from_unit_quaternion(iso.rotation), iso.translation.vector)
+        Self::new(
+            SO3::from_unit_quaternion(iso.rotation),
+            iso.translation.vector,
+        )
     }
 
     /// The nalgebra isometry.
+    #[inline]
     pub fn to_isometry(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(Translation3::from(self.translation), *self.rotation.quaternion())
+        Isometry3::from_parts(
+            Translation3::from(self.translation),
+            *self.rotation.quaternion(),
+        )
     }
 
     /// From a 4×4 homogeneous matrix, checking the rotation block as [`SO3::from_matrix`].
@@ -84,6 +100,7 @@ impl SE3 {
     /// # Errors
     /// [`LieError::NonFinite`], [`LieError::NotHomogeneous`], and the errors of
     /// [`SO3::from_matrix`].
+    #[inline]
     pub fn from_matrix(m: &Matrix4<f64>) -> Result<Self, LieError> {
         check_finite("homogeneous matrix (column-major)", m.as_slice())?;
         let row = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
@@ -95,9 +112,11 @@ impl SE3 {
     }
 
     /// The 4×4 homogeneous matrix [[R, t], [0, 1]].
+    #[inline]
     pub fn matrix(&self) -> Matrix4<f64> {
         let mut m = Matrix4::identity();
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotation.matrix());
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.rotation.matrix());
         m.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.translation);
         m
     }
@@ -108,12 +127,11 @@ impl SE3 {
     #[inline]
     pub fn exp(xi: &Vector6<f64>) -> Self {
         let (rho, phi) = split(xi);
-        let theta = phi.norm();
-        let rotation = SO3::exp(&phi);
-        // t = Jl(φ)ρ = ρ + a φ×ρ + b φ×(φ×ρ)
+        let (rotation, half_sinc) = SO3::exp_and_half_sinc(&phi);
+        // t = Jl(φ)ρ = ρ + a φ×ρ + b φ×(φ×ρ), with a = (1 − cos θ)/θ² = 2 (sin(θ/2)/θ)²
+        let a = 2.0 * half_sinc * half_sinc;
         let phi_x_rho = phi.cross(&rho);
-        let translation =
-            rho + phi_x_rho * coeffs::a(theta) + phi.cross(&phi_x_rho) * coeffs::b(theta);
+        let translation = rho + phi_x_rho * a + phi.cross(&phi_x_rho) * coeffs::b(phi.norm());
         Self {
             rotation,
             translation,
@@ -174,23 +192,27 @@ impl SE3 {
     }
 
     /// The 6×6 adjoint [[R, t^R], [0, R]] (acting on (ρ, φ)).
+    #[inline]
     pub fn adjoint(&self) -> Matrix6<f64> {
         let r = self.rotation.matrix();
         upper_block(&r, &(hat(&self.translation) * r), &r)
     }
 
     /// Right plus: `self ∘ exp(xi)`.
+    #[inline]
     pub fn plus(&self, xi: &Vector6<f64>) -> Self {
         self.compose(&Self::exp(xi))
     }
 
     /// Right minus: `log(other⁻¹ ∘ self)`.
+    #[inline]
     pub fn minus(&self, other: &Self) -> Vector6<f64> {
         other.between(self).log()
     }
 
     /// Geodesic interpolation `self ∘ exp(t·log(self⁻¹ ∘ other))` (a screw motion); see
     /// [`crate::interpolate`].
+    #[inline]
     pub fn interpolate(&self, other: &Self, t: f64) -> Self {
         crate::group::interpolate(self, other, t)
     }
@@ -198,6 +220,7 @@ impl SE3 {
 
 impl std::ops::Mul for SE3 {
     type Output = SE3;
+    #[inline]
     fn mul(self, rhs: SE3) -> SE3 {
         self.compose(&rhs)
     }
@@ -205,6 +228,7 @@ impl std::ops::Mul for SE3 {
 
 impl std::ops::Mul<Vector3<f64>> for SE3 {
     type Output = Vector3<f64>;
+    #[inline]
     fn mul(self, rhs: Vector3<f64>) -> Vector3<f64> {
         self.act(&rhs)
     }
@@ -213,33 +237,45 @@ impl std::ops::Mul<Vector3<f64>> for SE3 {
 impl LieGroup for SE3 {
     type Tangent = Vector6<f64>;
     const DOF: usize = 6;
+    #[inline]
     fn identity() -> Self {
         SE3::identity()
     }
+    #[inline]
     fn zero_tangent() -> Vector6<f64> {
         Vector6::zeros()
     }
+    #[inline]
     fn exp(tau: &Vector6<f64>) -> Self {
         SE3::exp(tau)
     }
+    #[inline]
     fn log(&self) -> Vector6<f64> {
         SE3::log(self)
     }
+    #[inline]
     fn compose(&self, other: &Self) -> Self {
         SE3::compose(self, other)
     }
+    #[inline]
     fn inverse(&self) -> Self {
         SE3::inverse(self)
     }
+    #[inline]
     fn adjoint_action(&self, tau: &Vector6<f64>) -> Vector6<f64> {
         let (rho, phi) = split(tau);
         let r_phi = self.rotation.act(&phi);
-        join(&(self.rotation.act(&rho) + self.translation.cross(&r_phi)), &r_phi)
+        join(
+            &(self.rotation.act(&rho) + self.translation.cross(&r_phi)),
+            &r_phi,
+        )
     }
+    #[inline]
     fn bracket(a: &Vector6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
         let ((ra, pa), (rb, pb)) = (split(a), split(b));
         join(&(pa.cross(&rb) + ra.cross(&pb)), &pa.cross(&pb))
     }
+    #[inline]
     fn between(&self, other: &Self) -> Self {
         SE3::between(self, other)
     }

@@ -51,6 +51,7 @@ pub struct QuaternionWxyz {
 }
 
 impl From<SO3> for QuaternionWxyz {
+    #[inline]
     fn from(r: SO3) -> Self {
         let q = r.q.quaternion();
         Self {
@@ -64,12 +65,14 @@ impl From<SO3> for QuaternionWxyz {
 
 impl TryFrom<QuaternionWxyz> for SO3 {
     type Error = LieError;
+    #[inline]
     fn try_from(q: QuaternionWxyz) -> Result<Self, LieError> {
         SO3::try_from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
     }
 }
 
 impl Default for SO3 {
+    #[inline]
     fn default() -> Self {
         Self::identity()
     }
@@ -77,6 +80,7 @@ impl Default for SO3 {
 
 impl SO3 {
     /// The identity rotation.
+    #[inline]
     pub fn identity() -> Self {
         Self {
             q: UnitQuaternion::identity(),
@@ -84,8 +88,12 @@ impl SO3 {
     }
 
     /// Wraps a unit quaternion (trusted to be finite and of unit norm).
+    #[inline]
     pub fn from_unit_quaternion(q: UnitQuaternion<f64>) -> Self {
-        debug_assert!(q.coords.iter().all(|c| c.is_finite()), "non-finite quaternion");
+        debug_assert!(
+            q.coords.iter().all(|c| c.is_finite()),
+            "non-finite quaternion"
+        );
         Self { q }
     }
 
@@ -94,6 +102,7 @@ impl SO3 {
     /// # Errors
     /// [`LieError::NonFinite`] for NaN/∞ components, [`LieError::DegenerateQuaternion`]
     /// when the norm is below 1e-150.
+    #[inline]
     pub fn try_from_quaternion(q: Quaternion<f64>) -> Result<Self, LieError> {
         check_finite("quaternion", q.coords.as_slice())?;
         let norm = q.norm();
@@ -101,7 +110,11 @@ impl SO3 {
             return Err(LieError::DegenerateQuaternion { norm });
         }
         // already unit within rounding: keep it bit for bit (exact serde round trips)
-        let q = if (norm - 1.0).abs() <= 4.0 * f64::EPSILON { q } else { q / norm };
+        let q = if (norm - 1.0).abs() <= 4.0 * f64::EPSILON {
+            q
+        } else {
+            q / norm
+        };
         Ok(Self {
             q: UnitQuaternion::new_unchecked(q),
         })
@@ -114,6 +127,7 @@ impl SO3 {
     /// # Errors
     /// [`LieError::NonFinite`], [`LieError::NotOrthogonal`] (with the residual),
     /// [`LieError::Reflection`].
+    #[inline]
     pub fn from_matrix(m: &Matrix3<f64>) -> Result<Self, LieError> {
         Self::from_matrix_with_tolerance(m, DEFAULT_ORTHOGONALITY_TOLERANCE)
     }
@@ -122,11 +136,15 @@ impl SO3 {
     ///
     /// # Errors
     /// As [`SO3::from_matrix`].
+    #[inline]
     pub fn from_matrix_with_tolerance(m: &Matrix3<f64>, tolerance: f64) -> Result<Self, LieError> {
         check_finite("rotation matrix (column-major)", m.as_slice())?;
         let residual = (m.transpose() * m - Matrix3::identity()).norm();
         if residual > tolerance {
-            return Err(LieError::NotOrthogonal { residual, tolerance });
+            return Err(LieError::NotOrthogonal {
+                residual,
+                tolerance,
+            });
         }
         let determinant = m.determinant();
         if determinant <= 0.0 {
@@ -141,6 +159,13 @@ impl SO3 {
     /// Precondition: `phi` finite (checked by a debug assertion).
     #[inline]
     pub fn exp(phi: &Vector3<f64>) -> Self {
+        Self::exp_and_half_sinc(phi).0
+    }
+
+    /// exp(φ) and k = sin(θ/2)/θ, from which (1 − cos θ)/θ² = 2k² follows without
+    /// cancellation (SE(3) exp reuses it).
+    #[inline]
+    pub(crate) fn exp_and_half_sinc(phi: &Vector3<f64>) -> (Self, f64) {
         debug_assert!(phi.iter().all(|c| c.is_finite()), "SO3::exp of non-finite {phi:?}");
         let theta_sq = phi.norm_squared();
         let (w, k) = if theta_sq < EXP_SERIES_THETA_SQ {
@@ -154,9 +179,8 @@ impl SO3 {
             let (s, c) = (0.5 * theta).sin_cos();
             (c, s / theta)
         };
-        Self {
-            q: UnitQuaternion::new_unchecked(Quaternion::new(w, k * phi.x, k * phi.y, k * phi.z)),
-        }
+        let q = UnitQuaternion::new_unchecked(Quaternion::new(w, k * phi.x, k * phi.y, k * phi.z));
+        (Self { q }, k)
     }
 
     /// Logarithm: the rotation vector φ with |φ| ∈ [0, π] and `exp(φ) = self`.
@@ -184,17 +208,20 @@ impl SO3 {
     }
 
     /// Rotation angle θ ∈ [0, π] (rad), computed with `atan2` (accurate at all angles).
+    #[inline]
     pub fn angle(&self) -> f64 {
         let q = self.q.quaternion();
         2.0 * q.imag().norm().atan2(q.w.abs())
     }
 
     /// The unit quaternion.
+    #[inline]
     pub fn quaternion(&self) -> &UnitQuaternion<f64> {
         &self.q
     }
 
     /// The rotation matrix R.
+    #[inline]
     pub fn matrix(&self) -> Matrix3<f64> {
         self.q.to_rotation_matrix().into_inner()
     }
@@ -210,7 +237,9 @@ impl SO3 {
     /// Composition `self ∘ other` (matrix product R_self · R_other).
     #[inline]
     pub fn compose(&self, other: &Self) -> Self {
-        Self { q: self.q * other.q }
+        Self {
+            q: self.q * other.q,
+        }
     }
 
     /// The relative rotation `self⁻¹ ∘ other`.
@@ -228,21 +257,25 @@ impl SO3 {
     }
 
     /// The adjoint matrix Ad_R = R (so that R exp(φ) Rᵀ = exp(Rφ)).
+    #[inline]
     pub fn adjoint(&self) -> Matrix3<f64> {
         self.matrix()
     }
 
     /// Right plus: `self ∘ exp(phi)`.
+    #[inline]
     pub fn plus(&self, phi: &Vector3<f64>) -> Self {
         self.compose(&Self::exp(phi))
     }
 
     /// Right minus: `log(other⁻¹ ∘ self)`.
+    #[inline]
     pub fn minus(&self, other: &Self) -> Vector3<f64> {
         other.between(self).log()
     }
 
     /// Geodesic interpolation `self ∘ exp(t·log(self⁻¹ ∘ other))`; see [`crate::interpolate`].
+    #[inline]
     pub fn interpolate(&self, other: &Self, t: f64) -> Self {
         crate::group::interpolate(self, other, t)
     }
@@ -250,6 +283,7 @@ impl SO3 {
 
 impl std::ops::Mul for SO3 {
     type Output = SO3;
+    #[inline]
     fn mul(self, rhs: SO3) -> SO3 {
         self.compose(&rhs)
     }
@@ -257,6 +291,7 @@ impl std::ops::Mul for SO3 {
 
 impl std::ops::Mul<Vector3<f64>> for SO3 {
     type Output = Vector3<f64>;
+    #[inline]
     fn mul(self, rhs: Vector3<f64>) -> Vector3<f64> {
         self.act(&rhs)
     }
@@ -265,30 +300,39 @@ impl std::ops::Mul<Vector3<f64>> for SO3 {
 impl LieGroup for SO3 {
     type Tangent = Vector3<f64>;
     const DOF: usize = 3;
+    #[inline]
     fn identity() -> Self {
         SO3::identity()
     }
+    #[inline]
     fn zero_tangent() -> Vector3<f64> {
         Vector3::zeros()
     }
+    #[inline]
     fn exp(tau: &Vector3<f64>) -> Self {
         SO3::exp(tau)
     }
+    #[inline]
     fn log(&self) -> Vector3<f64> {
         SO3::log(self)
     }
+    #[inline]
     fn compose(&self, other: &Self) -> Self {
         SO3::compose(self, other)
     }
+    #[inline]
     fn inverse(&self) -> Self {
         SO3::inverse(self)
     }
+    #[inline]
     fn adjoint_action(&self, tau: &Vector3<f64>) -> Vector3<f64> {
         self.act(tau)
     }
+    #[inline]
     fn bracket(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
         a.cross(b)
     }
+    #[inline]
     fn between(&self, other: &Self) -> Self {
         SO3::between(self, other)
     }

@@ -63,7 +63,10 @@ fn assert_close<const M: usize, const N: usize>(
     tol: f64,
 ) {
     let err = (a - b).abs().max();
-    assert!(err <= tol, "{what}: max abs error {err:e} > {tol:e}\n{a}\n{b}");
+    assert!(
+        err <= tol,
+        "{what}: max abs error {err:e} > {tol:e}\n{a}\n{b}"
+    );
 }
 
 #[test]
@@ -71,10 +74,16 @@ fn so3_jacobians_match_finite_differences() {
     for phi in so3_points() {
         let r = SO3::exp(&phi);
         // Jr: log(exp(φ)⁻¹ exp(φ + δ))
-        let jr = fd(|d| r.between(&SO3::exp(&(phi + d))).log(), &Vector3::zeros());
+        let jr = fd(
+            |d| r.between(&SO3::exp(&(phi + d))).log(),
+            &Vector3::zeros(),
+        );
         assert_close("Jr", &so3::right_jacobian(&phi), &jr, TOL);
         // Jl: log(exp(φ + δ) exp(φ)⁻¹)
-        let jl = fd(|d| SO3::exp(&(phi + d)).compose(&r.inverse()).log(), &Vector3::zeros());
+        let jl = fd(
+            |d| SO3::exp(&(phi + d)).compose(&r.inverse()).log(),
+            &Vector3::zeros(),
+        );
         assert_close("Jl", &so3::left_jacobian(&phi), &jl, TOL);
         // Jr⁻¹: d log(R exp(δ)) / dδ
         let jr_inv = fd(|d| r.plus(d).log(), &Vector3::zeros());
@@ -83,7 +92,10 @@ fn so3_jacobians_match_finite_differences() {
         let jl_inv = fd(|d| SO3::exp(d).compose(&r).log(), &Vector3::zeros());
         assert_close("Jl⁻¹", &so3::left_jacobian_inverse(&phi), &jl_inv, TOL);
         // Ad: log(R exp(δ) R⁻¹)
-        let ad = fd(|d| r.compose(&SO3::exp(d)).compose(&r.inverse()).log(), &Vector3::zeros());
+        let ad = fd(
+            |d| r.compose(&SO3::exp(d)).compose(&r.inverse()).log(),
+            &Vector3::zeros(),
+        );
         assert_close("Ad", &r.adjoint(), &ad, TOL);
     }
 }
@@ -93,7 +105,10 @@ fn so3_identities() {
     for phi in so3_points() {
         let r = SO3::exp(&phi).matrix();
         let (jl, jr) = (so3::left_jacobian(&phi), so3::right_jacobian(&phi));
-        let (jli, jri) = (so3::left_jacobian_inverse(&phi), so3::right_jacobian_inverse(&phi));
+        let (jli, jri) = (
+            so3::left_jacobian_inverse(&phi),
+            so3::right_jacobian_inverse(&phi),
+        );
         let i = Matrix3::identity();
         assert_close("Jl = R Jr", &jl, &(r * jr), 1e-14);
         assert_close("Jr(−φ) = Jl(φ)", &so3::right_jacobian(&-phi), &jl, 1e-15);
@@ -132,11 +147,29 @@ fn se3_jacobians_match_finite_differences() {
         assert_close("Ad6", &x.adjoint(), &ad, TOL);
         // the adjoint action of the trait is the adjoint matrix
         let eta = Vector6::new(0.3, -0.1, 0.2, 0.5, 0.4, -0.6);
-        assert_close("Ad·η", &LieGroup::adjoint_action(&x, &eta), &(x.adjoint() * eta), 1e-14);
+        assert_close(
+            "Ad·η",
+            &LieGroup::adjoint_action(&x, &eta),
+            &(x.adjoint() * eta),
+            1e-14,
+        );
         // the bracket is the derivative of the adjoint: d/dt Ad_exp(tξ) η at 0 = ad_ξ η
-        let dad = fd(|t| SE3::exp(&(xi * t[0])).adjoint() * eta, &nalgebra::Vector1::new(0.0));
-        assert_close("ad", &SE3::bracket(&xi, &eta), &dad.column(0).into_owned(), TOL);
-        assert_close("ad matrix", &(se3::small_adjoint(&xi) * eta), &SE3::bracket(&xi, &eta), 1e-15);
+        let dad = fd(
+            |t| SE3::exp(&(xi * t[0])).adjoint() * eta,
+            &nalgebra::Vector1::new(0.0),
+        );
+        assert_close(
+            "ad",
+            &SE3::bracket(&xi, &eta),
+            &dad.column(0).into_owned(),
+            TOL,
+        );
+        assert_close(
+            "ad matrix",
+            &(se3::small_adjoint(&xi) * eta),
+            &SE3::bracket(&xi, &eta),
+            1e-15,
+        );
     }
 }
 
@@ -147,8 +180,18 @@ fn se3_identities() {
         let (jl, jr) = (se3::left_jacobian6(&xi), se3::right_jacobian6(&xi));
         let i = Matrix6::identity();
         assert_close("Jl = Ad Jr", &jl, &(ad * jr), 1e-13);
-        assert_close("Jl Jl⁻¹ = I", &(jl * se3::left_jacobian6_inverse(&xi)), &i, 1e-13);
-        assert_close("Jr Jr⁻¹ = I", &(jr * se3::right_jacobian6_inverse(&xi)), &i, 1e-13);
+        assert_close(
+            "Jl Jl⁻¹ = I",
+            &(jl * se3::left_jacobian6_inverse(&xi)),
+            &i,
+            1e-13,
+        );
+        assert_close(
+            "Jr Jr⁻¹ = I",
+            &(jr * se3::right_jacobian6_inverse(&xi)),
+            &i,
+            1e-13,
+        );
         assert_close("vee6∘hat6", &se3::vee6(&se3::hat6(&xi)), &xi, 0.0);
     }
 }
@@ -157,8 +200,16 @@ fn se3_identities() {
 fn so3_bracket_is_derivative_of_adjoint() {
     for phi in so3_points() {
         let eta = Vector3::new(0.3, -0.7, 0.2);
-        let dad = fd(|t| SO3::exp(&(phi * t[0])).act(&eta), &nalgebra::Vector1::new(0.0));
-        assert_close("ad3", &SO3::bracket(&phi, &eta), &dad.column(0).into_owned(), TOL);
+        let dad = fd(
+            |t| SO3::exp(&(phi * t[0])).act(&eta),
+            &nalgebra::Vector1::new(0.0),
+        );
+        assert_close(
+            "ad3",
+            &SO3::bracket(&phi, &eta),
+            &dad.column(0).into_owned(),
+            TOL,
+        );
     }
 }
 
@@ -168,14 +219,30 @@ fn so3_bracket_is_derivative_of_adjoint() {
 #[test]
 fn small_angle_branch_is_consistent() {
     let axis = Vector3::new(0.48, -0.6, 0.64);
-    for &theta in &[1e-12, 1e-9, 1e-8, 1e-5, 0.099_999_999, 0.1, 0.100_000_001, 0.5, 0.500_000_001] {
+    for &theta in &[
+        1e-12,
+        1e-9,
+        1e-8,
+        1e-5,
+        0.099_999_999,
+        0.1,
+        0.100_000_001,
+        0.5,
+        0.500_000_001,
+    ] {
         let phi = axis * theta;
         let jl = so3::left_jacobian(&phi);
         // first order: I + ½Φ
         let first = Matrix3::identity() + so3::hat(&phi) * 0.5;
-        assert!((jl - first).abs().max() <= theta * theta, "Jl at θ = {theta}");
+        assert!(
+            (jl - first).abs().max() <= theta * theta,
+            "Jl at θ = {theta}"
+        );
         let jli = so3::left_jacobian_inverse(&phi);
         let first_inv = Matrix3::identity() - so3::hat(&phi) * 0.5;
-        assert!((jli - first_inv).abs().max() <= theta * theta, "Jl⁻¹ at θ = {theta}");
+        assert!(
+            (jli - first_inv).abs().max() <= theta * theta,
+            "Jl⁻¹ at θ = {theta}"
+        );
     }
 }

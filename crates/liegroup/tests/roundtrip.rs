@@ -11,7 +11,9 @@ const ROUND_TRIP: f64 = 1e-14;
 
 fn axis() -> impl Strategy<Value = Vector3<f64>> {
     (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate axis", |(x, y, z)| x * x + y * y + z * z > 1e-4)
+        .prop_filter("non-degenerate axis", |(x, y, z)| {
+            x * x + y * y + z * z > 1e-4
+        })
         .prop_map(|(x, y, z)| Vector3::new(x, y, z).normalize())
 }
 
@@ -27,7 +29,11 @@ fn angle() -> impl Strategy<Value = f64> {
 /// Distance of two logs, accepting −φ when θ is within rounding of π (both are logs).
 fn log_error(got: &Vector3<f64>, want: &Vector3<f64>) -> f64 {
     let d = (got - want).norm();
-    if (want.norm() - PI).abs() < 1e-14 { d.min((got + want).norm()) } else { d }
+    if (want.norm() - PI).abs() < 1e-14 {
+        d.min((got + want).norm())
+    } else {
+        d
+    }
 }
 
 proptest! {
@@ -81,7 +87,10 @@ fn log_of_known_hard_matrices() {
     let s = std::f64::consts::FRAC_1_SQRT_2;
     let cases: [(Matrix3<f64>, Vector3<f64>); 4] = [
         // half turn about x (ManipulaPy #42, ommpc #5)
-        (Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)), Vector3::new(PI, 0.0, 0.0)),
+        (
+            Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
+            Vector3::new(PI, 0.0, 0.0),
+        ),
         // half turn about (1, −1, 0)/√2, symmetric R (Pinocchio #1647)
         (
             Matrix3::new(0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0),
@@ -106,7 +115,10 @@ fn log_of_known_hard_matrices() {
         let r = SO3::from_matrix(&m).unwrap();
         let got = r.log();
         assert!(got.iter().all(|v| v.is_finite()));
-        assert!(log_error(&got, &want) < 1e-15, "log({m}) = {got}, want ±{want}");
+        assert!(
+            log_error(&got, &want) < 1e-15,
+            "log({m}) = {got}, want ±{want}"
+        );
         // the axis is the real one: exp(log R) = R (up to the 1e-12 perturbation, which
         // projecting onto SO(3) removes)
         let back = (SO3::exp(&got).matrix() - m).abs().max();
@@ -132,7 +144,10 @@ fn interpolation_of_nearly_equal_rotations() {
         let representable = a.between(&b).log();
         for t in [0.25, 0.5, 0.9] {
             let got = a.between(&interpolate(&a, &b, t)).log();
-            assert!((got - representable * t).norm() <= 1e-15, "d = {d}, t = {t}");
+            assert!(
+                (got - representable * t).norm() <= 1e-15,
+                "d = {d}, t = {t}"
+            );
         }
         let na = a.quaternion().slerp(b.quaternion(), 0.5);
         if d == 1e-9 {
@@ -161,7 +176,10 @@ fn serde_round_trip() {
     let back: SE3 = serde_json::from_str(&json).unwrap();
     assert_eq!(back, x);
     let r: SO3 = serde_json::from_str(r#"{"w": 0.0, "x": 0.0, "y": 2.0, "z": 0.0}"#).unwrap();
-    assert!((r.log() - Vector3::new(0.0, PI, 0.0)).norm() < 1e-15, "normalised on read");
+    assert!(
+        (r.log() - Vector3::new(0.0, PI, 0.0)).norm() < 1e-15,
+        "normalised on read"
+    );
     let bad = serde_json::from_str::<SO3>(r#"{"w": 0.0, "x": 0.0, "y": 0.0, "z": 0.0}"#);
     assert!(bad.is_err());
 }
@@ -170,14 +188,20 @@ fn serde_round_trip() {
 fn bad_input_is_a_typed_error() {
     let mut m = Matrix3::identity();
     m[(1, 2)] = f64::NAN;
-    assert!(matches!(SO3::from_matrix(&m), Err(LieError::NonFinite { .. })));
+    assert!(matches!(
+        SO3::from_matrix(&m),
+        Err(LieError::NonFinite { .. })
+    ));
     let shear = Matrix3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
     match SO3::from_matrix(&shear) {
         Err(LieError::NotOrthogonal { residual, .. }) => assert!((residual - 0.1417).abs() < 1e-3),
         other => panic!("expected NotOrthogonal, got {other:?}"),
     }
     let mirror = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
-    assert!(matches!(SO3::from_matrix(&mirror), Err(LieError::Reflection { .. })));
+    assert!(matches!(
+        SO3::from_matrix(&mirror),
+        Err(LieError::Reflection { .. })
+    ));
     assert!(matches!(
         SO3::try_from_quaternion(Quaternion::new(0.0, 0.0, 0.0, 0.0)),
         Err(LieError::DegenerateQuaternion { .. })
@@ -188,7 +212,10 @@ fn bad_input_is_a_typed_error() {
     ));
     let mut h = Matrix4::identity();
     h[(3, 0)] = 0.5;
-    assert!(matches!(SE3::from_matrix(&h), Err(LieError::NotHomogeneous { .. })));
+    assert!(matches!(
+        SE3::from_matrix(&h),
+        Err(LieError::NotHomogeneous { .. })
+    ));
     // errors name the value
     let msg = SO3::from_matrix(&shear).unwrap_err().to_string();
     assert!(msg.contains("1.4"), "{msg}");
