@@ -19,6 +19,10 @@
 //! The Taylor coefficients are exact rationals rounded to double, printed by
 //! `scripts/reference/liegroup_coeffs.py`.
 
+// The series constants are printed with 17 significant digits, one more than f64 holds,
+// so that each literal rounds to the nearest double of the exact rational.
+#![allow(clippy::excessive_precision)]
+
 /// Taylor coefficients of (1 − cos θ)/θ² in x = θ²: (−1)ᵏ/(2k+2)!.
 const A_SERIES: [f64; 16] = [
     5.0e-1,

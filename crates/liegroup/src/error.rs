@@ -14,7 +14,9 @@ pub enum LieError {
         value: f64,
     },
     /// A matrix given as a rotation is not orthogonal within the tolerance.
-    #[error("rotation matrix is not orthogonal: |RᵀR − I|_F = {residual:e} exceeds the tolerance {tolerance:e}")]
+    #[error(
+        "rotation matrix is not orthogonal: |RᵀR − I|_F = {residual:e} exceeds the tolerance {tolerance:e}"
+    )]
     NotOrthogonal {
         /// Frobenius norm of RᵀR − I.
         residual: f64,

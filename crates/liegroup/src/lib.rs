@@ -24,6 +24,7 @@
 pub mod coeffs;
 mod error;
 mod group;
+pub mod integrators;
 pub mod se3;
 pub mod so3;
 

@@ -166,7 +166,10 @@ impl SO3 {
     /// cancellation (SE(3) exp reuses it).
     #[inline]
     pub(crate) fn exp_and_half_sinc(phi: &Vector3<f64>) -> (Self, f64) {
-        debug_assert!(phi.iter().all(|c| c.is_finite()), "SO3::exp of non-finite {phi:?}");
+        debug_assert!(
+            phi.iter().all(|c| c.is_finite()),
+            "SO3::exp of non-finite {phi:?}"
+        );
         let theta_sq = phi.norm_squared();
         let (w, k) = if theta_sq < EXP_SERIES_THETA_SQ {
             // cos(θ/2) and sin(θ/2)/θ by their Taylor series
