@@ -5,7 +5,7 @@
 //! `scripts/bench/liegroup.sh` prints per-call medians and the ratios ours/nalgebra.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use liegroup::{SE3, SO3};
+use liegroup::{CubicBSpline, SE3, SO3};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3, Vector6};
 use std::hint::black_box;
 
@@ -24,7 +24,9 @@ fn inputs() -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
     let phis = (0..N)
         .map(|_| Vector3::new(next(), next(), next()).normalize() * (1.5 + 1.5 * next()))
         .collect();
-    let pts = (0..N).map(|_| Vector3::new(next(), next(), next())).collect();
+    let pts = (0..N)
+        .map(|_| Vector3::new(next(), next(), next()))
+        .collect();
     (phis, pts)
 }
 
@@ -38,18 +40,24 @@ fn each<T, R>(xs: &[T], f: impl Fn(&T) -> R) {
 fn so3(c: &mut Criterion) {
     let (phis, pts) = inputs();
     let ours: Vec<SO3> = phis.iter().map(SO3::exp).collect();
-    let theirs: Vec<UnitQuaternion<f64>> =
-        phis.iter().map(|p| UnitQuaternion::from_scaled_axis(*p)).collect();
+    let theirs: Vec<UnitQuaternion<f64>> = phis
+        .iter()
+        .map(|p| UnitQuaternion::from_scaled_axis(*p))
+        .collect();
     let our_pairs: Vec<(SO3, SO3)> = ours.windows(2).map(|w| (w[0], w[1])).collect();
     let their_pairs: Vec<_> = theirs.windows(2).map(|w| (w[0], w[1])).collect();
     let our_acts: Vec<_> = ours.iter().copied().zip(pts.iter().copied()).collect();
     let their_acts: Vec<_> = theirs.iter().copied().zip(pts.iter().copied()).collect();
     let mut g = c.benchmark_group("so3");
-    g.bench_function(BenchmarkId::new("exp", "sinew"), |b| b.iter(|| each(&phis, SO3::exp)));
+    g.bench_function(BenchmarkId::new("exp", "sinew"), |b| {
+        b.iter(|| each(&phis, SO3::exp))
+    });
     g.bench_function(BenchmarkId::new("exp", "nalgebra"), |b| {
         b.iter(|| each(&phis, |p| UnitQuaternion::from_scaled_axis(*p)))
     });
-    g.bench_function(BenchmarkId::new("log", "sinew"), |b| b.iter(|| each(&ours, SO3::log)));
+    g.bench_function(BenchmarkId::new("log", "sinew"), |b| {
+        b.iter(|| each(&ours, SO3::log))
+    });
     g.bench_function(BenchmarkId::new("log", "nalgebra"), |b| {
         b.iter(|| each(&theirs, UnitQuaternion::scaled_axis))
     });
@@ -90,13 +98,21 @@ fn se3(c: &mut Criterion) {
     let mut g = c.benchmark_group("se3");
     // nalgebra has no SE(3) exp/log: the nearest primitives build an isometry from a
     // rotation vector and a translation, and read them back
-    g.bench_function(BenchmarkId::new("exp", "sinew"), |b| b.iter(|| each(&xis, SE3::exp)));
+    g.bench_function(BenchmarkId::new("exp", "sinew"), |b| {
+        b.iter(|| each(&xis, SE3::exp))
+    });
     g.bench_function(BenchmarkId::new("exp", "nalgebra"), |b| {
         b.iter(|| each(&parts, |(t, p)| Isometry3::new(*t, *p)))
     });
-    g.bench_function(BenchmarkId::new("log", "sinew"), |b| b.iter(|| each(&ours, SE3::log)));
+    g.bench_function(BenchmarkId::new("log", "sinew"), |b| {
+        b.iter(|| each(&ours, SE3::log))
+    });
     g.bench_function(BenchmarkId::new("log", "nalgebra"), |b| {
-        b.iter(|| each(&theirs, |x| (x.rotation.scaled_axis(), x.translation.vector)))
+        b.iter(|| {
+            each(&theirs, |x| {
+                (x.rotation.scaled_axis(), x.translation.vector)
+            })
+        })
     });
     g.bench_function(BenchmarkId::new("compose", "sinew"), |b| {
         b.iter(|| each(&our_pairs, |(x, y)| *x * *y))
@@ -113,5 +129,29 @@ fn se3(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, so3, se3);
+/// Spline evaluation with analytic body velocity and acceleration, at 256 random times on a
+/// 65-control-point spline (the target: under 150 ns per SO(3) evaluation).
+fn spline(c: &mut Criterion) {
+    let (phis, pts) = inputs();
+    let rot: Vec<SO3> = phis.iter().take(65).map(|p| SO3::exp(&(p * 0.3))).collect();
+    let poses: Vec<SE3> = rot
+        .iter()
+        .zip(&pts)
+        .map(|(r, t)| SE3::new(*r, *t))
+        .collect();
+    let so3 = CubicBSpline::new(0.0, 0.1, rot).expect("valid spline");
+    let se3 = CubicBSpline::new(0.0, 0.1, poses).expect("valid spline");
+    let end = so3.end_time();
+    let times: Vec<f64> = pts.iter().map(|p| (0.5 + 0.5 * p.x) * end).collect();
+    let mut g = c.benchmark_group("spline");
+    g.bench_function(BenchmarkId::new("evaluate", "so3"), |b| {
+        b.iter(|| each(&times, |t| so3.evaluate(*t)))
+    });
+    g.bench_function(BenchmarkId::new("evaluate", "se3"), |b| {
+        b.iter(|| each(&times, |t| se3.evaluate(*t)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, so3, se3, spline);
 criterion_main!(benches);

@@ -23,5 +23,6 @@ for group in ["so3", "se3"]:
 for name in ["so3", "se3"]:
     p = root / "spline" / "evaluate" / name / "new" / "estimates.json"
     if p.exists():
-        print(f"spline {name} evaluate with derivatives: {json.loads(p.read_text())['median']['point_estimate']:.1f} ns")
+        ns = json.loads(p.read_text())["median"]["point_estimate"] / BATCH
+        print(f"spline {name} evaluate with derivatives: {ns:.1f} ns per call")
 PY

@@ -27,8 +27,10 @@ mod group;
 pub mod integrators;
 pub mod se3;
 pub mod so3;
+pub mod spline;
 
 pub use error::LieError;
 pub use group::{LieGroup, interpolate};
 pub use se3::SE3;
 pub use so3::SO3;
+pub use spline::{CubicBSpline, SplineSample};
