@@ -43,3 +43,20 @@ fn coefficients_match_high_precision_table() {
         );
     }
 }
+
+/// The half-angle variants, used where the coefficient multiplies a small part of the
+/// result: ≤ 2e-15 relative (about ten ulp) over the same table.
+#[test]
+fn half_angle_variants_match_table() {
+    let mut worst = (0.0_f64, 0.0_f64);
+    for line in TABLE.lines().skip(1) {
+        let cols: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+        let theta = cols[0];
+        let (s, c) = (0.5 * theta).sin_cos();
+        let eb = ((coeffs::b_from_half_angle(theta, s, c) - cols[2]) / cols[2]).abs();
+        let ec = ((coeffs::c_from_half_angle(theta, s, c) - cols[3]) / cols[3]).abs();
+        worst = (worst.0.max(eb), worst.1.max(ec));
+    }
+    eprintln!("half-angle b: {:.3e}, c: {:.3e}", worst.0, worst.1);
+    assert!(worst.0 <= 2e-15 && worst.1 <= 2e-15, "{worst:?}");
+}

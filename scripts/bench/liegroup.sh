@@ -1,28 +1,42 @@
 #!/usr/bin/env bash
-# Runs the liegroup criterion benches (ours and nalgebra in the same run) and prints the
-# per-call medians and the ratio ours/nalgebra for each primitive.
-# Usage: scripts/bench/liegroup.sh [extra criterion args]
+# Runs the liegroup criterion benches (ours and nalgebra's equivalent primitive in the same
+# run) ROUNDS times and prints, per primitive, the median over rounds of the per-call
+# median, and the median over rounds of the ratio ours/nalgebra (a ratio taken within one
+# round is robust to the load changing between rounds).
+# Usage: ROUNDS=5 scripts/bench/liegroup.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-cargo bench --bench liegroup -- "$@"
-python3 - <<'PY'
-import json, pathlib
-root = pathlib.Path("target/criterion")
+ROUNDS="${ROUNDS:-5}"
+out="$(mktemp -d)"
+cargo bench --bench liegroup --no-run
+for r in $(seq 1 "$ROUNDS"); do
+    cargo bench --bench liegroup -- --warm-up-time 0.5 --measurement-time 2 >/dev/null 2>&1
+    mkdir -p "$out/$r"
+    find target/criterion -path '*/new/estimates.json' | while read -r f; do
+        d="$out/$r/$(dirname "$(dirname "$f")" | sed 's|target/criterion/||; s|/|_|g')"
+        cp "$f" "$d.json"
+    done
+done
+python3 - "$out" "$ROUNDS" <<'PY'
+import json, pathlib, statistics, sys
+out, rounds = pathlib.Path(sys.argv[1]), int(sys.argv[2])
 BATCH = 256
-def median_ns(group, op, who):
-    p = root / group / op / who / "new" / "estimates.json"
+def med(r, name):
+    p = out / str(r) / f"{name}.json"
     return json.loads(p.read_text())["median"]["point_estimate"] if p.exists() else None
-print(f"{'primitive':<16}{'sinew ns':>10}{'nalgebra ns':>13}{'ratio':>8}")
+print(f"{'primitive':<16}{'sinew ns':>10}{'nalgebra ns':>13}{'ratio':>8}   (median of {rounds} rounds)")
 for group in ["so3", "se3"]:
     for op in ["exp", "log", "compose", "act"]:
-        ours, theirs = median_ns(group, op, "sinew"), median_ns(group, op, "nalgebra")
-        if ours is None or theirs is None:
-            continue
         n = BATCH - 1 if op == "compose" else BATCH
-        print(f"{group + ' ' + op:<16}{ours / n:>10.2f}{theirs / n:>13.2f}{ours / theirs:>8.2f}")
+        ours = [med(r, f"{group}_{op}_sinew") for r in range(1, rounds + 1)]
+        theirs = [med(r, f"{group}_{op}_nalgebra") for r in range(1, rounds + 1)]
+        if None in ours or None in theirs:
+            continue
+        ratio = statistics.median(a / b for a, b in zip(ours, theirs))
+        print(f"{group + ' ' + op:<16}{statistics.median(ours) / n:>10.2f}"
+              f"{statistics.median(theirs) / n:>13.2f}{ratio:>8.2f}")
 for name in ["so3", "se3"]:
-    p = root / "spline" / "evaluate" / name / "new" / "estimates.json"
-    if p.exists():
-        ns = json.loads(p.read_text())["median"]["point_estimate"] / BATCH
-        print(f"spline {name} evaluate with derivatives: {ns:.1f} ns per call")
+    vals = [med(r, f"spline_evaluate_{name}") for r in range(1, rounds + 1)]
+    if None not in vals:
+        print(f"spline {name} evaluate with derivatives: {statistics.median(vals) / BATCH:.1f} ns per call")
 PY

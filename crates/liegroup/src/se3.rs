@@ -129,9 +129,12 @@ impl SE3 {
         let (rho, phi) = split(xi);
         let (rotation, half_sinc) = SO3::exp_and_half_sinc(&phi);
         // t = Jl(φ)ρ = ρ + a φ×ρ + b φ×(φ×ρ), with a = (1 − cos θ)/θ² = 2 (sin(θ/2)/θ)²
+        // and b from the same half-angle sine and cosine
         let a = 2.0 * half_sinc * half_sinc;
+        let theta = phi.norm();
+        let b = coeffs::b_from_half_angle(theta, half_sinc * theta, rotation.quaternion().w);
         let phi_x_rho = phi.cross(&rho);
-        let translation = rho + phi_x_rho * a + phi.cross(&phi_x_rho) * coeffs::b(phi.norm());
+        let translation = rho + phi_x_rho * a + phi.cross(&phi_x_rho) * b;
         Self {
             rotation,
             translation,
@@ -144,9 +147,12 @@ impl SE3 {
         let phi = self.rotation.log();
         let theta = phi.norm();
         let t = &self.translation;
+        // c from the quaternion's |w| = cos(θ/2) and |v| = sin(θ/2)
+        let q = self.rotation.quaternion();
+        let c = coeffs::c_from_half_angle(theta, q.imag().norm(), q.w.abs());
         // ρ = Jl⁻¹(φ) t = t − ½ φ×t + c φ×(φ×t)
         let phi_x_t = phi.cross(t);
-        let rho = t - phi_x_t * 0.5 + phi.cross(&phi_x_t) * coeffs::c(theta);
+        let rho = t - phi_x_t * 0.5 + phi.cross(&phi_x_t) * c;
         join(&rho, &phi)
     }
 

@@ -163,7 +163,7 @@ impl SO3 {
     }
 
     /// exp(φ) and k = sin(θ/2)/θ, from which (1 − cos θ)/θ² = 2k² follows without
-    /// cancellation (SE(3) exp reuses it).
+    /// cancellation (SE(3) exp reuses it, and the quaternion's w = cos(θ/2)).
     #[inline]
     pub(crate) fn exp_and_half_sinc(phi: &Vector3<f64>) -> (Self, f64) {
         debug_assert!(
