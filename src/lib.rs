@@ -4,3 +4,4 @@
 //! works from one dependency. Each crate is also usable on its own.
 
 pub use liegroup;
+pub use muscle;
