@@ -5,6 +5,9 @@
 //! series evaluated with one final rounding can reach; the closed forms miss it by up to
 //! ten orders of magnitude at small θ.
 
+// The measured figures are printed for `cargo test -- --nocapture`.
+#![allow(clippy::print_stderr)]
+
 use liegroup::coeffs;
 
 const TABLE: &str = include_str!("../assets/reference/liegroup/coeffs.csv");

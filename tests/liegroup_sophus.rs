@@ -7,6 +7,9 @@
 //! 1e-14 relative to max(1, θ) — the round-trip bound. At exactly θ = π, where ±φ
 //! are both logarithms, either sign is accepted, and the result must still map back.
 
+// The measured figures are printed for `cargo test -- --nocapture`.
+#![allow(clippy::print_stderr)]
+
 use liegroup::{SE3, SO3};
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector6};
 use serde::Deserialize;
