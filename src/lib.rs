@@ -5,3 +5,4 @@
 
 pub use liegroup;
 pub use muscle;
+pub use optim;
