@@ -5,4 +5,5 @@
 
 pub use liegroup;
 pub use muscle;
+pub use wrapping;
 pub use optim;

@@ -1,0 +1,95 @@
+//! Geodesic wire paths (muscles, tendons, ligaments) from an origin through via points to an
+//! insertion, wrapping over sphere, cylinder, ellipsoid and torus obstacles: straight between
+//! contacts, a geodesic on each obstacle, locally shortest overall.
+//!
+//! * Model: a [`WirePath`] holds [`Obstacle`]s ([`Surface`] + optional side and contact
+//!   hints) and, per span between consecutive path points, the ordered obstacles it may wrap.
+//!   The caller supplies the points (world, m) and the poses `world_from_obstacle`
+//!   ([`liegroup::SE3`]) each time; [`WrapData`] is the reusable workspace, sized once, that
+//!   also carries the warm start.
+//! * Solve: [`solve_path`]. A span with one sphere or cylinder uses the closed form
+//!   ([`wrap_sphere`]: tangent–great-circle arc–tangent in the plane through the centre, the
+//!   eye's fast path; [`wrap_cylinder`]: the planar circle wrap of the projections with a
+//!   helix, exact because the cylinder is developable). Otherwise the natural-geodesic-
+//!   variation Newton solver runs (Scholz et al. 2015, Simbody `CableSpan`): 4 corrections per
+//!   contact geodesic, the path error at both geodesic ends, the analytic block-tridiagonal
+//!   Jacobian from the Jacobi fields, a 10° step cap and a backtracking line search; closed-form
+//!   geodesics on the sphere and cylinder, RK4-integrated geodesics with projection on the
+//!   ellipsoid and torus. Touchdown: an inactive obstacle whose straight part enters it starts
+//!   at the tracking point (closest approach); lift-off: a geodesic whose length turns
+//!   negative is dropped; the contact set is iterated until stable.
+//! * Outputs (in [`WrapData`]): length, [`Contact`]s (start and end points, tangents, arc
+//!   length; sampled geodesic points by [`geodesic_points`]), unit directions at every path
+//!   point, and the **exact** gradients
+//!   `dlen_dpoint` (per point) and `dlen_dobstacle` (per obstacle, w.r.t. its world twist);
+//!   [`length_rate`] combines them with velocities. They are exact, not finite differences,
+//!   because the solved path is stationary: to first order the contacts' slip along the
+//!   surfaces does not change the length (envelope theorem), so dL = Σ segment direction ·
+//!   (motion of its far end − motion of its near end), contacts moving with their obstacle.
+//!
+//! Frames and units: SI (m, rad); obstacle frames are centred on the obstacle, cylinder and
+//! torus axes along local z. Twists are (v, ω), translation first, v the velocity of the
+//! obstacle-frame origin, both in the world frame.
+//!
+//! ```
+//! use liegroup::SE3;
+//! use nalgebra::Vector3;
+//! use wrapping::{solve_path, Obstacle, Surface, WirePath, WrapData, WrapSettings};
+//! // a wire over a unit sphere from (2, 0, 0) to (−2, 0, 0.0001): two tangents √3 plus the
+//! // arc π − 2·acos(1/2) = π/3 (nearly antipodal ends, so nearly exactly)
+//! let path = WirePath::single_span("wire", vec![Obstacle::new("ball", Surface::Sphere { radius: 1.0 })])?;
+//! let mut data = WrapData::new(&path);
+//! let pts = [Vector3::new(2.0, 0.0, 0.0), Vector3::new(-2.0, 0.0, 1e-4)];
+//! let l = solve_path(&path, &mut data, &pts, &[SE3::identity()], &WrapSettings::default())?;
+//! assert!((l - (2.0 * 3f64.sqrt() + std::f64::consts::PI / 3.0)).abs() < 1e-4);
+//! // moving the origin along the wire direction shortens it at unit rate
+//! let u = data.direction_next[0];
+//! assert!((data.dlen_dpoint[0].dot(&u) + 1.0).abs() < 1e-12);
+//! # Ok::<(), wrapping::WrapError>(())
+//! ```
+//!
+//! # Behaviour to know
+//! * Side hints ([`Obstacle::side`]) choose which way around an obstacle the wire goes when it
+//!   wraps (MuJoCo's side site; OpenSim's quadrant has a similar role). A straight segment that
+//!   does not enter the obstacle stays straight whatever the hint. Without a hint the closed
+//!   forms take the shorter way: the length is continuous but its gradient flips where both
+//!   ways are equally long.
+//! * Contact hints ([`Obstacle::contact_hint`]) are Simbody's: a cold obstacle with a hint
+//!   starts in contact there (zero-length geodesic, tangent from the previous to the next
+//!   initial path point; on the sphere and cylinder the closed-form wrap on the hint's side).
+//!   They choose the homotopy class of torus and ellipsoid wraps.
+//! * The solver does not check that the straight segments stay outside the obstacles or that a
+//!   stationary path is a local minimum (Simbody's `MinimumLength` variant is not
+//!   implemented); its guard against the longest path is the closed-form/tracking-point
+//!   initial guess, the step cap and the line search. Simbody's `testSolverOptimum` case
+//!   converges to the shortest path, and its `testRobustInitialPath` (a wire hooked over a
+//!   torus far from the straight line) reaches 5.6513 m (tested).
+//! * OpenSim's classic `WrapCylinder` is not a geodesic when the wire has a pitch along the
+//!   axis: on the fixture its lengths exceed ours (the true shortest) by up to 1.4e-4 m on
+//!   5–30 cm wires; planar cylinder cases and all `WrapSphere` cases agree to 1e-15 m.
+//! * Ellipsoid and torus geodesics are integrated by fixed-step RK4 (step
+//!   [`WrapSettings::integrator_step`] × the smallest radius of curvature) with projection:
+//!   about 1e-9 m length error at the default on unit-size obstacles, and 1e-11 relative
+//!   agreement with OpenSim's `Scholz2015GeometryPath`. This is slow: a warm-started solve
+//!   takes about 12 µs on a torus and 50 µs on an ellipsoid (tolerance 1e-12; 16 µs at
+//!   Simbody's 0.1°) in `benches/wrapping.rs`, above the 5 µs target.
+//! * On one of 32 `Scholz2015GeometryPath` fixture cases (a cylinder) Simbody's length is
+//!   below the closed-form shortest path outside the cylinder; ours is the closed form.
+//! * Capped cylinders, capsules and parry3d shapes are not implemented: obstacles are the
+//!   four smooth analytic surfaces, and segment–obstacle tests are closed forms.
+
+mod closed_form;
+mod error;
+mod ngv;
+mod path;
+mod surface;
+
+pub use closed_form::{ClosedFormWrap, wrap_cylinder, wrap_sphere};
+pub use error::WrapError;
+pub use path::{
+    Contact, Obstacle, WirePath, WrapData, WrapSettings, geodesic_points, length_rate, solve_path,
+};
+pub use surface::Surface;
+
+#[cfg(test)]
+mod tests;

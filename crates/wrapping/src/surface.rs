@@ -1,0 +1,453 @@
+//! Obstacle surfaces in their own frame: implicit function, normal, shape operator, and
+//! geodesic shooting with the Jacobi fields the path-error Jacobian needs.
+//!
+//! Local frames: every surface is centred at the obstacle-frame origin. The cylinder and the
+//! torus have their axis along local z. Each surface is written as f(x) = 0 with f < 0 inside,
+//! scaled so that |∇f| = 1 on the sphere, cylinder and torus (f is then the signed distance to
+//! first order, in m).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::WrapError;
+
+/// The shape of an obstacle, dimensions in m, in the obstacle frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Surface {
+    /// Sphere of `radius` centred at the origin.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Infinite circular cylinder of `radius`, axis = local z through the origin.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Ellipsoid x²/a² + y²/b² + z²/c² = 1 with `semi_axes` = (a, b, c).
+    Ellipsoid {
+        /// Semi-axes (a, b, c) along local x, y, z (m).
+        semi_axes: Vector3<f64>,
+    },
+    /// Torus about local z: tube centre circle of radius `major_radius` in the xy plane, tube
+    /// radius `minor_radius` < `major_radius`.
+    Torus {
+        /// Radius of the tube's centre circle (m).
+        major_radius: f64,
+        /// Tube radius (m).
+        minor_radius: f64,
+    },
+}
+
+/// Implicit-surface quantities at a point: value, gradient, Hessian.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Implicit {
+    pub f: f64,
+    pub grad: Vector3<f64>,
+    pub hess: Matrix3<f64>,
+}
+
+/// The end state of a shot geodesic (local frame) and its two binormal Jacobi fields.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Shot {
+    /// End point.
+    pub point: Vector3<f64>,
+    /// Unit tangent at the end.
+    pub tangent: Vector3<f64>,
+    /// Jacobi field a(l), a'(l) for a(0) = 1, a'(0) = 0 (binormal shift of the start).
+    pub shift: (f64, f64),
+    /// Jacobi field a(l), a'(l) for a(0) = 0, a'(0) = 1 (rotation of the start tangent).
+    pub turn: (f64, f64),
+}
+
+impl Surface {
+    /// Checks that every dimension is finite and strictly positive (and, for the torus,
+    /// minor < major).
+    ///
+    /// # Errors
+    /// [`WrapError::DegenerateObstacle`] naming `name` and the dimension.
+    pub fn validate(&self, name: &str) -> Result<(), WrapError> {
+        let bad = |dimension: &'static str, value: f64| WrapError::DegenerateObstacle {
+            obstacle: name.to_string(),
+            dimension,
+            value,
+        };
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        match *self {
+            Surface::Sphere { radius } | Surface::Cylinder { radius } => {
+                if !positive(radius) {
+                    return Err(bad("radius", radius));
+                }
+            }
+            Surface::Ellipsoid { semi_axes } => {
+                for (i, name) in ["semi_axis_x", "semi_axis_y", "semi_axis_z"]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if !positive(semi_axes[i]) {
+                        return Err(bad(name, semi_axes[i]));
+                    }
+                }
+            }
+            Surface::Torus {
+                major_radius,
+                minor_radius,
+            } => {
+                if !positive(minor_radius) {
+                    return Err(bad("minor_radius", minor_radius));
+                }
+                if !positive(major_radius) || major_radius <= minor_radius {
+                    return Err(bad("major_radius (must exceed minor_radius)", major_radius));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A length scale of the surface (m): the smallest radius of curvature, used for step caps
+    /// and integrator steps.
+    pub fn length_scale(&self) -> f64 {
+        match *self {
+            Surface::Sphere { radius } | Surface::Cylinder { radius } => radius,
+            Surface::Ellipsoid { semi_axes } => {
+                let amin = semi_axes.min();
+                amin * amin / semi_axes.max()
+            }
+            Surface::Torus { minor_radius, .. } => minor_radius,
+        }
+    }
+
+    /// A typical radius (m) for Newton step caps: the radius, the smallest semi-axis, or the
+    /// tube radius.
+    pub fn step_scale(&self) -> f64 {
+        match *self {
+            Surface::Sphere { radius } | Surface::Cylinder { radius } => radius,
+            Surface::Ellipsoid { semi_axes } => semi_axes.min(),
+            Surface::Torus { minor_radius, .. } => minor_radius,
+        }
+    }
+
+    /// True for the surfaces whose geodesics are closed-form (sphere, cylinder).
+    pub fn is_analytic(&self) -> bool {
+        matches!(self, Surface::Sphere { .. } | Surface::Cylinder { .. })
+    }
+
+    /// Implicit value f (negative inside; ≈ signed distance in m near the surface for the
+    /// sphere, cylinder and torus), gradient and Hessian at `x` (local frame).
+    pub(crate) fn implicit(&self, x: &Vector3<f64>) -> Implicit {
+        match *self {
+            Surface::Sphere { radius } => Implicit {
+                f: (x.norm_squared() - radius * radius) / (2.0 * radius),
+                grad: x / radius,
+                hess: Matrix3::identity() / radius,
+            },
+            Surface::Cylinder { radius } => Implicit {
+                f: (x.x * x.x + x.y * x.y - radius * radius) / (2.0 * radius),
+                grad: Vector3::new(x.x, x.y, 0.0) / radius,
+                hess: Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0)) / radius,
+            },
+            Surface::Ellipsoid { semi_axes } => {
+                let inv2 = semi_axes.map(|a| 1.0 / (a * a));
+                // scaled by the smallest semi-axis so that f ≈ distance near the tip of it
+                let s = semi_axes.min();
+                Implicit {
+                    f: 0.5 * s * (x.component_mul(x).dot(&inv2) - 1.0),
+                    grad: s * x.component_mul(&inv2),
+                    hess: s * Matrix3::from_diagonal(&inv2),
+                }
+            }
+            Surface::Torus {
+                major_radius: rr,
+                minor_radius: r,
+            } => {
+                // guard the axis (ρ = 0), where f is not smooth: points there are far outside
+                let rho = (x.x * x.x + x.y * x.y).sqrt().max(1e-12 * rr);
+                let d = rho - rr;
+                let f = (d * d + x.z * x.z - r * r) / (2.0 * r);
+                let grad = Vector3::new(d * x.x / rho, d * x.y / rho, x.z) / r;
+                let rho3 = rho * rho * rho;
+                let hxx = 1.0 - rr / rho + rr * x.x * x.x / rho3;
+                let hyy = 1.0 - rr / rho + rr * x.y * x.y / rho3;
+                let hxy = rr * x.x * x.y / rho3;
+                let hess = Matrix3::new(hxx, hxy, 0.0, hxy, hyy, 0.0, 0.0, 0.0, 1.0) / r;
+                Implicit { f, grad, hess }
+            }
+        }
+    }
+
+    /// Implicit value f at `x` (local frame), negative inside.
+    pub fn value(&self, x: &Vector3<f64>) -> f64 {
+        self.implicit(x).f
+    }
+
+    /// Outward unit normal at (or near) the surface point `x` (local frame).
+    pub fn normal(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        self.implicit(x).grad.normalize()
+    }
+
+    /// Shape operator S = P·H·P/|∇f| at `x` (local frame), P = I − nnᵀ; dn = S·dx for a
+    /// tangent displacement dx. Positive semi-definite on convex surfaces.
+    pub(crate) fn shape_operator(&self, x: &Vector3<f64>) -> Matrix3<f64> {
+        let imp = self.implicit(x);
+        let g = imp.grad.norm();
+        let n = imp.grad / g;
+        let p = Matrix3::identity() - n * n.transpose();
+        p * imp.hess * p / g
+    }
+
+    /// Projects `x` onto the surface along the gradient (Newton on f), local frame.
+    pub(crate) fn project(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match *self {
+            Surface::Sphere { radius } => {
+                let n = x.norm();
+                if n > 0.0 {
+                    x * (radius / n)
+                } else {
+                    Vector3::new(radius, 0.0, 0.0)
+                }
+            }
+            Surface::Cylinder { radius } => {
+                let rho = (x.x * x.x + x.y * x.y).sqrt();
+                if rho > 0.0 {
+                    Vector3::new(x.x * radius / rho, x.y * radius / rho, x.z)
+                } else {
+                    Vector3::new(radius, 0.0, x.z)
+                }
+            }
+            Surface::Torus {
+                major_radius: rr,
+                minor_radius: r,
+            } => {
+                let rho = (x.x * x.x + x.y * x.y).sqrt();
+                let (cx, cy) = if rho > 0.0 {
+                    (x.x / rho, x.y / rho)
+                } else {
+                    (1.0, 0.0)
+                };
+                let d = Vector3::new(rho - rr, 0.0, x.z);
+                let dn = d.norm();
+                let d = if dn > 0.0 {
+                    d * (r / dn)
+                } else {
+                    Vector3::new(r, 0.0, 0.0)
+                };
+                Vector3::new((rr + d.x) * cx, (rr + d.x) * cy, d.z)
+            }
+            Surface::Ellipsoid { .. } => {
+                let mut y = *x;
+                for _ in 0..20 {
+                    let imp = self.implicit(&y);
+                    let g2 = imp.grad.norm_squared();
+                    let step = imp.f / g2;
+                    y -= imp.grad * step;
+                    if step.abs() < 1e-15 * self.length_scale() {
+                        break;
+                    }
+                }
+                y
+            }
+        }
+    }
+
+    /// Closest approach of the segment a→b (local frame) to the surface: the parameter
+    /// s ∈ [0, 1] minimising f along it and the value there.
+    pub(crate) fn segment_min(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> (f64, f64) {
+        let d = b - a;
+        // closed form where f is quadratic along a line
+        let quadratic = |q: &dyn Fn(&Vector3<f64>) -> Vector3<f64>| {
+            let (qa, qd) = (q(a), q(&d));
+            let dd = qd.norm_squared();
+            if dd > 0.0 {
+                (-qa.dot(&qd) / dd).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let s = match *self {
+            Surface::Sphere { .. } => quadratic(&|v| *v),
+            Surface::Cylinder { .. } => quadratic(&|v| Vector3::new(v.x, v.y, 0.0)),
+            Surface::Ellipsoid { semi_axes } => quadratic(&|v| v.component_div(&semi_axes)),
+            Surface::Torus { .. } => {
+                // sample, then golden-section refine around the best sample
+                const N: usize = 32;
+                let mut best = (0.0, f64::INFINITY);
+                for i in 0..=N {
+                    let s = i as f64 / N as f64;
+                    let v = self.value(&(a + d * s));
+                    if v < best.1 {
+                        best = (s, v);
+                    }
+                }
+                let (mut lo, mut hi) = (
+                    (best.0 - 1.0 / N as f64).max(0.0),
+                    (best.0 + 1.0 / N as f64).min(1.0),
+                );
+                let g = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..40 {
+                    let m1 = hi - g * (hi - lo);
+                    let m2 = lo + g * (hi - lo);
+                    if self.value(&(a + d * m1)) < self.value(&(a + d * m2)) {
+                        hi = m2;
+                    } else {
+                        lo = m1;
+                    }
+                }
+                0.5 * (lo + hi)
+            }
+        };
+        (s, self.value(&(a + d * s)))
+    }
+
+    /// Shoots the geodesic from surface point `p0` with unit tangent `t0` over arc length `l`
+    /// (may be negative: backwards), local frame. `step` is the integrator step (m) for the
+    /// surfaces without a closed form.
+    pub(crate) fn shoot(&self, p0: &Vector3<f64>, t0: &Vector3<f64>, l: f64, step: f64) -> Shot {
+        match *self {
+            Surface::Sphere { radius } => {
+                // great circle: p(s) = cos(s/R) p0 + R sin(s/R) t0
+                let (sn, cs) = (l / radius).sin_cos();
+                Shot {
+                    point: p0 * cs + t0 * (radius * sn),
+                    tangent: t0 * cs - p0 * (sn / radius),
+                    shift: (cs, -sn / radius),
+                    turn: (radius * sn, cs),
+                }
+            }
+            Surface::Cylinder { radius } => {
+                // helix: constant slope, angle advances by c·s/R
+                let phi0 = p0.y.atan2(p0.x);
+                let e_phi = Vector3::new(-phi0.sin(), phi0.cos(), 0.0);
+                let c = t0.dot(&e_phi);
+                let h = t0.z;
+                let phi = phi0 + c * l / radius;
+                let (sp, cp) = phi.sin_cos();
+                Shot {
+                    point: Vector3::new(radius * cp, radius * sp, p0.z + h * l),
+                    tangent: Vector3::new(-c * sp, c * cp, h),
+                    shift: (1.0, 0.0),
+                    turn: (l, 1.0),
+                }
+            }
+            Surface::Ellipsoid { .. } | Surface::Torus { .. } => self.integrate(p0, t0, l, step),
+        }
+    }
+
+    /// The terms of the geodesic and Jacobi equations at `x` for the direction `t` (local
+    /// frame): outward unit normal n, `t` projected onto the tangent plane, normal curvature
+    /// κ = tᵀ H t/|∇f| (so t' = −κ n) and the Gaussian curvature K (a'' = −K a). Closed-form
+    /// K on the ellipsoid (1/(a²b²c²|x∘a⁻²|⁴)) and torus (d/((d² + z²)ρ), d = ρ − R).
+    #[inline]
+    fn geodesic_terms(
+        &self,
+        x: &Vector3<f64>,
+        t: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
+        match *self {
+            Surface::Ellipsoid { semi_axes: ax } => {
+                let inv2 = Vector3::new(
+                    1.0 / (ax.x * ax.x),
+                    1.0 / (ax.y * ax.y),
+                    1.0 / (ax.z * ax.z),
+                );
+                let g = x.component_mul(&inv2);
+                let g2 = g.norm_squared();
+                let gn = g2.sqrt();
+                let n = g / gn;
+                let tp = t - n * n.dot(t);
+                let kn = tp.component_mul(&tp).dot(&inv2) / gn;
+                let abc = ax.x * ax.y * ax.z;
+                (n, tp, kn, 1.0 / (abc * abc * g2 * g2))
+            }
+            Surface::Torus {
+                major_radius: rr, ..
+            } => {
+                let rho = (x.x * x.x + x.y * x.y).sqrt().max(1e-12 * rr);
+                let d = rho - rr;
+                let g = Vector3::new(d * x.x / rho, d * x.y / rho, x.z);
+                let g2 = g.norm_squared();
+                let gn = g2.sqrt();
+                let n = g / gn;
+                let tp = t - n * n.dot(t);
+                // tᵀHt for f = ((ρ − R)² + z²)/2
+                let txy2 = tp.x * tp.x + tp.y * tp.y;
+                let radial = (x.x * tp.x + x.y * tp.y) / rho;
+                let tht = tp.norm_squared() - rr / rho * txy2 + rr / rho * radial * radial;
+                (n, tp, tht / gn, d / (g2 * rho))
+            }
+            Surface::Sphere { .. } | Surface::Cylinder { .. } => {
+                // not integrated (closed forms); generic shape-operator terms
+                let imp = self.implicit(x);
+                let gn = imp.grad.norm();
+                let n = imp.grad / gn;
+                let tp = t - n * n.dot(t);
+                let s = self.shape_operator(x);
+                let b = tp.cross(&n);
+                let (tt, bb) = (tp.norm_squared().max(1e-300), b.norm_squared().max(1e-300));
+                let kt = tp.dot(&(s * tp)) / tt;
+                let kb = b.dot(&(s * b)) / bb;
+                let tau = tp.dot(&(s * b)) / (tt * bb).sqrt();
+                (n, tp, tp.dot(&(imp.hess * tp)) / gn, kt * kb - tau * tau)
+            }
+        }
+    }
+
+    /// Geodesic and Jacobi fields by RK4 with projection onto the surface after each step.
+    fn integrate(&self, p0: &Vector3<f64>, t0: &Vector3<f64>, l: f64, step: f64) -> Shot {
+        // state: x, t, (a1, a1'), (a2, a2')
+        #[derive(Clone, Copy)]
+        struct St {
+            x: Vector3<f64>,
+            t: Vector3<f64>,
+            a: [f64; 4],
+        }
+        let rhs = |s: &St| -> St {
+            let (n, t, kn, k) = self.geodesic_terms(&s.x, &s.t);
+            St {
+                x: t,
+                t: -n * kn,
+                a: [s.a[1], -k * s.a[0], s.a[3], -k * s.a[2]],
+            }
+        };
+        let axpy = |s: &St, h: f64, d: &St| St {
+            x: s.x + d.x * h,
+            t: s.t + d.t * h,
+            a: [
+                s.a[0] + h * d.a[0],
+                s.a[1] + h * d.a[1],
+                s.a[2] + h * d.a[2],
+                s.a[3] + h * d.a[3],
+            ],
+        };
+        // (bounded: a runaway length cannot hang the solver)
+        let nstep = ((l.abs() / step).ceil() as usize).clamp(1, 1_000_000);
+        let h = l / nstep as f64;
+        let mut s = St {
+            x: *p0,
+            t: *t0,
+            a: [1.0, 0.0, 0.0, 1.0],
+        };
+        for _ in 0..nstep {
+            let k1 = rhs(&s);
+            let k2 = rhs(&axpy(&s, 0.5 * h, &k1));
+            let k3 = rhs(&axpy(&s, 0.5 * h, &k2));
+            let k4 = rhs(&axpy(&s, h, &k3));
+            s.x += (k1.x + (k2.x + k3.x) * 2.0 + k4.x) * (h / 6.0);
+            s.t += (k1.t + (k2.t + k3.t) * 2.0 + k4.t) * (h / 6.0);
+            for i in 0..4 {
+                s.a[i] += (k1.a[i] + 2.0 * (k2.a[i] + k3.a[i]) + k4.a[i]) * (h / 6.0);
+            }
+            // project back onto the surface (one Newton step on f: the drift is O(h⁵)) and
+            // onto the unit tangent
+            let imp = self.implicit(&s.x);
+            s.x -= imp.grad * (imp.f / imp.grad.norm_squared());
+            let (_, t, _, _) = self.geodesic_terms(&s.x, &s.t);
+            s.t = t.normalize();
+        }
+        Shot {
+            point: s.x,
+            tangent: s.t,
+            shift: (s.a[0], s.a[1]),
+            turn: (s.a[2], s.a[3]),
+        }
+    }
+}
