@@ -11,21 +11,8 @@ use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 const H: f64 = 1e-6;
 const TOL: f64 = 1e-7;
 
-/// Deterministic pseudo-random numbers in [-1, 1] (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-    fn vec<const N: usize>(&mut self) -> SVector<f64, N> {
-        SVector::from_fn(|_, _| self.next())
-    }
-}
+mod common;
+use common::Rng;
 
 /// Central-difference Jacobian of f: ℝⁿ → ℝᵐ at x.
 fn fd<const M: usize, const N: usize>(

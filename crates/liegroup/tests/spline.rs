@@ -6,35 +6,8 @@
 use liegroup::{CubicBSpline, LieError, LieGroup, SE3, SO3, SplineSample};
 use nalgebra::{Vector3, Vector6};
 
-/// Deterministic pseudo-random numbers in [-1, 1] (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-    fn vec3(&mut self) -> Vector3<f64> {
-        Vector3::new(self.next(), self.next(), self.next())
-    }
-    fn vec6(&mut self) -> Vector6<f64> {
-        Vector6::new(
-            self.next(),
-            self.next(),
-            self.next(),
-            self.next(),
-            self.next(),
-            self.next(),
-        )
-    }
-    /// Uniform in [0, 1].
-    fn unit(&mut self) -> f64 {
-        0.5 * (self.next() + 1.0)
-    }
-}
+mod common;
+use common::Rng;
 
 /// A random walk of `n` rotations with steps of up to `step` rad per axis.
 fn so3_walk(rng: &mut Rng, n: usize, step: f64) -> Vec<SO3> {
