@@ -6,4 +6,5 @@
 pub use liegroup;
 pub use muscle;
 pub use wrapping;
+pub use skeleton;
 pub use optim;
