@@ -5,6 +5,6 @@
 
 pub use liegroup;
 pub use muscle;
-pub use wrapping;
-pub use skeleton;
 pub use optim;
+pub use skeleton;
+pub use wrapping;
