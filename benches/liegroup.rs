@@ -5,6 +5,9 @@
 //! `scripts/bench/liegroup.sh` prints per-call medians and the ratios ours/nalgebra.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use liegroup::integrators::{
+    CrouchGrossman3, FreeBody, Lgvi, RigidBody, RigidBodyState, Rkmk4, integrate,
+};
 use liegroup::{CubicBSpline, SE3, SO3};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3, Vector6};
 use std::hint::black_box;
@@ -153,5 +156,45 @@ fn spline(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, so3, se3, spline);
+/// 100 steps (h = 0.01 s) of the free rigid body I = diag(2, 1, 2/3) from
+/// m₀ = (cos 1.1, 0, sin 1.1), for each integrator.
+fn integrators(c: &mut Criterion) {
+    let body = RigidBody::from_principal_moments(Vector3::new(2.0, 1.0, 2.0 / 3.0))
+        .expect("valid inertia");
+    let m0 = Vector3::new(1.1_f64.cos(), 0.0, 1.1_f64.sin());
+    let state = RigidBodyState::new(SO3::identity(), body.angular_velocity_from_momentum(&m0));
+    let mut g = c.benchmark_group("integrators");
+    g.bench_function(BenchmarkId::new("100_steps", "lgvi"), |b| {
+        b.iter(|| {
+            integrate(
+                &Lgvi::default(),
+                &body,
+                &FreeBody,
+                0.0,
+                black_box(&state),
+                0.01,
+                100,
+            )
+        })
+    });
+    g.bench_function(BenchmarkId::new("100_steps", "rkmk4"), |b| {
+        b.iter(|| integrate(&Rkmk4, &body, &FreeBody, 0.0, black_box(&state), 0.01, 100))
+    });
+    g.bench_function(BenchmarkId::new("100_steps", "cg3"), |b| {
+        b.iter(|| {
+            integrate(
+                &CrouchGrossman3,
+                &body,
+                &FreeBody,
+                0.0,
+                black_box(&state),
+                0.01,
+                100,
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, so3, se3, spline, integrators);
 criterion_main!(benches);
