@@ -225,9 +225,7 @@ fn positive(muscle: &str, parameter: &'static str, value: f64) -> Result<(), Mus
 mod tests {
     use super::*;
 
-    fn close(a: f64, b: f64, tol: f64, what: &str) {
-        assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tol {tol:e})");
-    }
+    use crate::test_support::close;
 
     // optim_muscle.md §4.4: 7.5, 25, 25 and 97.1 ms (Thelen/OpenSim defaults, a_min = 0 for
     // the a = 0 case)

@@ -268,10 +268,7 @@ impl HillCurves for DeGrooteCurves {
 mod tests {
     use super::*;
 
-    /// |a − b| ≤ tol, with a message.
-    fn close(a: f64, b: f64, tol: f64, what: &str) {
-        assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tol {tol:e})");
-    }
+    use crate::test_support::close;
 
     // values from OpenSim's testDeGrooteFregly2016Muscle.cpp (lines 206–226) and the
     // reference table of optim_muscle.md §4.4, quoted to 6–7 digits: tolerance half a unit

@@ -71,3 +71,11 @@ pub use musculotendon::{FiberState, ForceAffine, Musculotendon, MusculotendonSpe
 pub use params::MuscleParameters;
 pub use tendon::TendonCompliance;
 pub use thelen::ThelenCurves;
+
+#[cfg(test)]
+mod test_support {
+    /// |a − b| ≤ tol, with a message naming the quantity.
+    pub(crate) fn close(a: f64, b: f64, tol: f64, what: &str) {
+        assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tol {tol:e})");
+    }
+}

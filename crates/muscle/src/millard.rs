@@ -530,9 +530,7 @@ impl HillCurves for MillardCurves {
 mod tests {
     use super::*;
 
-    fn close(a: f64, b: f64, tol: f64, what: &str) {
-        assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tol {tol:e})");
-    }
+    use crate::test_support::close;
 
     // the points and slopes the construction passes through exactly
     #[test]

@@ -239,9 +239,7 @@ impl HillCurves for ThelenCurves {
 mod tests {
     use super::*;
 
-    fn close(a: f64, b: f64, tol: f64, what: &str) {
-        assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tol {tol:e})");
-    }
+    use crate::test_support::close;
 
     // optim_muscle.md §4.4 (computed from OpenSim's formulas), quoted to 6 digits
     #[test]
