@@ -1,0 +1,1 @@
+//! FastICA of muscle tensions and the anatomically masked three-layer network
