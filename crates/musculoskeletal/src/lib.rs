@@ -1,1 +1,10 @@
-//! Musculoskeletal models: OpenSim .osim import, motion files, muscle lengths, moment arms, inverse dynamics
+//! Musculoskeletal models: OpenSim `.osim` import, motion files, musculotendon lengths and
+//! moment arms, and inverse dynamics with external loads.
+
+pub mod error;
+pub mod expression;
+pub mod motion;
+pub mod osim;
+mod xml;
+
+pub use error::{MusculoskeletalError, Result};

@@ -32,13 +32,13 @@ fn default_gravity() -> [f64; 3] {
 pub struct BodyDescription {
     /// Unique body name (`world` is reserved).
     pub name: String,
-    /// Mass (kg), > 0.
+    /// Mass (kg), ≥ 0.
     pub mass: f64,
     /// Centre of mass in the body frame (m). Default: origin.
     #[serde(default)]
     pub com: [f64; 3],
     /// Inertia about the centre of mass in body axes (kg·m²), OpenSim order
-    /// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]; must be positive definite.
+    /// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]; must be positive semi-definite.
     pub inertia: [f64; 6],
     /// The joint to the parent.
     pub joint: JointDescription,

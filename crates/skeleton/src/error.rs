@@ -28,17 +28,19 @@ pub enum SkeletonError {
         /// A body on (or below) the cycle.
         body: String,
     },
-    /// A body's mass is not finite and > 0.
-    #[error("body `{body}`: mass {value} kg must be finite and > 0")]
+    /// A body's mass is not finite and ≥ 0 (massless bodies are allowed, e.g. OpenSim's
+    /// welded `base` frames).
+    #[error("body `{body}`: mass {value} kg must be finite and >= 0")]
     NonPositiveMass {
         /// The body.
         body: String,
         /// The mass given.
         value: f64,
     },
-    /// A body's rotational inertia about its centre of mass is not symmetric positive definite.
+    /// A body's rotational inertia about its centre of mass is not symmetric positive
+    /// semi-definite (zero inertia is allowed for massless or point-mass bodies).
     #[error(
-        "body `{body}`: inertia about the centre of mass is not positive definite (smallest eigenvalue {value} kg·m²)"
+        "body `{body}`: inertia about the centre of mass is not positive semi-definite (smallest eigenvalue {value} kg·m²)"
     )]
     NonPositiveInertia {
         /// The body.

@@ -37,6 +37,14 @@ pub enum Function {
         /// Values at the knots.
         y: Vec<f64>,
     },
+    /// OpenSim's `PiecewiseLinearFunction`: straight segments between the points, linear
+    /// extrapolation with the end segments' slopes.
+    PiecewiseLinear {
+        /// Knots, strictly increasing, at least 2.
+        x: Vec<f64>,
+        /// Values at the knots.
+        y: Vec<f64>,
+    },
     /// y = Σ cₖ xᵏ (coefficients in increasing power).
     Polynomial {
         /// c₀, c₁, c₂, ...
@@ -102,7 +110,9 @@ impl Function {
                     Box::new(function.compile(element)?),
                 ))
             }
-            Function::NaturalCubicSpline { x, y } | Function::SimmSpline { x, y } => {
+            Function::NaturalCubicSpline { x, y }
+            | Function::SimmSpline { x, y }
+            | Function::PiecewiseLinear { x, y } => {
                 finite(x, "spline knot")?;
                 finite(y, "spline value")?;
                 if x.len() < 2 || x.len() != y.len() {
@@ -114,10 +124,10 @@ impl Function {
                 if let Some(w) = x.windows(2).find(|w| w[1] <= w[0]) {
                     return Err(bad("spline knots (must increase strictly)", w[1]));
                 }
-                let (b, c, d) = if matches!(self, Function::SimmSpline { .. }) {
-                    simm_coefficients(x, y)
-                } else {
-                    natural_coefficients(x, y)
+                let (b, c, d) = match self {
+                    Function::SimmSpline { .. } => simm_coefficients(x, y),
+                    Function::PiecewiseLinear { .. } => linear_coefficients(x, y),
+                    _ => natural_coefficients(x, y),
                 };
                 Ok(Compiled::Cubic {
                     x: x.clone(),
@@ -128,6 +138,30 @@ impl Function {
                 })
             }
         }
+    }
+}
+
+/// A checked [`Function`] ready for fast evaluation (spline coefficients precomputed), for
+/// users outside joints: path points moving with a coordinate, coordinate couplers.
+///
+/// ```
+/// use skeleton::{CompiledFunction, Function};
+/// let f = CompiledFunction::new(&Function::Linear { slope: 2.0, intercept: 1.0 }, "demo").unwrap();
+/// assert_eq!(f.eval(3.0), (7.0, 2.0, 0.0));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompiledFunction(Compiled);
+
+impl CompiledFunction {
+    /// Checks `function` (finite values, increasing knots); `element` names the owner in errors.
+    pub fn new(function: &Function, element: &str) -> Result<CompiledFunction, SkeletonError> {
+        function.compile(element).map(CompiledFunction)
+    }
+
+    /// (f(x), f′(x), f″(x)).
+    #[inline]
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        self.0.eval(x)
     }
 }
 
@@ -173,6 +207,18 @@ impl Compiled {
             }
         }
     }
+}
+
+/// Piecewise linear interpolation as a degenerate cubic: slopes only.
+fn linear_coefficients(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = x.len();
+    let mut b: Vec<f64> = x
+        .windows(2)
+        .zip(y.windows(2))
+        .map(|(xw, yw)| (yw[1] - yw[0]) / (xw[1] - xw[0]))
+        .collect();
+    b.push(b[n - 2]);
+    (b, vec![0.0; n], vec![0.0; n])
 }
 
 /// Natural cubic spline: second derivatives m from the tridiagonal system with m₀ = mₙ₋₁ = 0.
@@ -317,6 +363,20 @@ mod tests {
         for t in [-0.9, 0.0, 0.77, 2.2] {
             assert!((f.eval(t).0 - p(t)).abs() < 1e-13, "{t}");
         }
+    }
+
+    #[test]
+    fn piecewise_linear_interpolates_and_extrapolates_with_end_slopes() {
+        let f = Function::PiecewiseLinear {
+            x: vec![0.0, 1.0, 3.0],
+            y: vec![0.0, 2.0, 1.0],
+        }
+        .compile("t")
+        .unwrap();
+        assert_eq!(f.eval(0.5), (1.0, 2.0, 0.0));
+        assert_eq!(f.eval(2.0), (1.5, -0.5, 0.0));
+        assert_eq!(f.eval(-1.0), (-2.0, 2.0, 0.0));
+        assert_eq!(f.eval(5.0), (0.0, -0.5, 0.0));
     }
 
     #[test]

@@ -24,7 +24,7 @@
 //! # Joints
 //! Revolute, prismatic, spherical (nq 4, nv 3), free (nq 7, nv 6), weld, planar (nq = nv = 3)
 //! and OpenSim-style custom joints: three rotations then three translations, each amount a
-//! [`Function`] (constant, linear, natural cubic spline, OpenSim `SimmSpline`, polynomial,
+//! [`Function`] (constant, linear, natural cubic spline, OpenSim `SimmSpline`, piecewise linear, polynomial,
 //! multiplier) of one coordinate of the joint. A coordinate may be *coupled* (OpenSim's
 //! CoordinateCouplerConstraint): a function of an independent coordinate of the same joint,
 //! and then it is not a degree of freedom.
@@ -92,7 +92,7 @@ pub use description::{
 };
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::SkeletonError;
-pub use function::Function;
+pub use function::{CompiledFunction, Function};
 pub use jacobian::{compute_joint_jacobians, frame_jacobian, frame_jdot_v};
 pub use joint::JointKind;
 pub use kinematics::{

@@ -142,7 +142,7 @@ impl Model {
     /// Checks a description and builds the model (depth-first renumbering included).
     ///
     /// # Errors
-    /// Duplicate names, unknown parents, cycles, non-positive masses or inertias, invalid
+    /// Duplicate names, unknown parents, cycles, negative masses or indefinite inertias, invalid
     /// axes, poses, splines or coordinate lists: each names the element and the value.
     pub fn new(desc: ModelDescription) -> Result<Model, SkeletonError> {
         let nb_desc = desc.bodies.len();
@@ -249,7 +249,7 @@ impl Model {
                 new_index[body_of[j.parent.as_str()]]
             };
             // inertia checks
-            if !(b.mass.is_finite() && b.mass > 0.0) {
+            if !(b.mass.is_finite() && b.mass >= 0.0) {
                 return Err(SkeletonError::NonPositiveMass {
                     body: b.name.clone(),
                     value: b.mass,
@@ -262,7 +262,7 @@ impl Model {
             } else {
                 f64::NAN
             };
-            if min_eig.is_nan() || min_eig <= 0.0 {
+            if min_eig.is_nan() || min_eig < 0.0 {
                 return Err(SkeletonError::NonPositiveInertia {
                     body: b.name.clone(),
                     value: min_eig,
