@@ -8,3 +8,8 @@ pub mod osim;
 mod xml;
 
 pub use error::{MusculoskeletalError, Result};
+pub mod model;
+pub mod paths;
+
+pub use model::Model;
+pub use paths::PathData;
