@@ -13,3 +13,6 @@ pub mod paths;
 
 pub use model::Model;
 pub use paths::PathData;
+pub mod dynamics;
+
+pub use dynamics::{AppliedLoad, DynamicsData};
