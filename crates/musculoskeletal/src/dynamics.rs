@@ -44,7 +44,11 @@ impl DynamicsData {
             q: DVector::zeros(model.skeleton.nq()),
             v: DVector::zeros(n),
             a: DVector::zeros(n),
-            full: [vec![0.0; model.ncoord()], vec![0.0; model.ncoord()], vec![0.0; model.ncoord()]],
+            full: [
+                vec![0.0; model.ncoord()],
+                vec![0.0; model.ncoord()],
+                vec![0.0; model.ncoord()],
+            ],
             fext: vec![Force::zero(); model.skeleton.nbody() + 1],
             tau: vec![0.0; model.ncoord()],
         }
@@ -68,7 +72,11 @@ impl Model {
 
     /// Poses the skeleton at `q` (OpenSim order, couplers applied) and returns the pose of
     /// each body's frame in the world, for converting loads given in body frames.
-    pub fn body_poses(&self, data: &mut DynamicsData, q: &[f64]) -> Result<Vec<skeleton::Transform>> {
+    pub fn body_poses(
+        &self,
+        data: &mut DynamicsData,
+        q: &[f64],
+    ) -> Result<Vec<skeleton::Transform>> {
         self.check("coordinates", q)?;
         data.full[0].copy_from_slice(q);
         self.enforce_couplers(&mut data.full[0]);
@@ -126,7 +134,13 @@ impl Model {
                         message: format!("body index {} out of range", l.body),
                     });
                 }
-                if !(l.force.iter().chain(l.point.iter()).chain(l.torque.iter()).all(|v| v.is_finite())) {
+                if !(l
+                    .force
+                    .iter()
+                    .chain(l.point.iter())
+                    .chain(l.torque.iter())
+                    .all(|v| v.is_finite()))
+                {
                     return Err(MusculoskeletalError::InvalidInput {
                         what: format!("load {n} on `{}`", self.skeleton.body_name(l.body)),
                         message: "non-finite force, point or torque".into(),
@@ -142,7 +156,14 @@ impl Model {
                 acc.angular += n_b;
             }
         }
-        let tau = skeleton::rnea_with_external_forces(&self.skeleton, &mut data.sk, &data.q, &data.v, &data.a, &data.fext)?;
+        let tau = skeleton::rnea_with_external_forces(
+            &self.skeleton,
+            &mut data.sk,
+            &data.q,
+            &data.v,
+            &data.a,
+            &data.fext,
+        )?;
         for (k, &i) in self.q_index.iter().enumerate() {
             data.tau[k] = tau[i];
         }

@@ -96,6 +96,9 @@ pub enum MusculoskeletalError {
         #[source]
         source: wrapping::WrapError,
     },
+    /// A motion, loads or setup file is invalid.
+    #[error(transparent)]
+    Motion(#[from] crate::motion::MotionError),
     /// A musculotendon parameter set is invalid.
     #[error(transparent)]
     Muscle(#[from] muscle::MuscleError),

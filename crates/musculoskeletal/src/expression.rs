@@ -273,7 +273,9 @@ impl Parser<'_> {
             Some(c) if c.is_ascii_digit() || c == b'.' => self.number(),
             Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
                 let start = self.i;
-                while self.i < self.s.len() && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_') {
+                while self.i < self.s.len()
+                    && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_')
+                {
                     self.i += 1;
                 }
                 let name = &self.text[start..self.i];
@@ -285,7 +287,9 @@ impl Parser<'_> {
                 }
                 let Some((f, arity)) = Func::from_name(name) else {
                     self.i = start;
-                    return Err(self.error(&format!("unknown name `{name}` (variables are q and qdot)")));
+                    return Err(
+                        self.error(&format!("unknown name `{name}` (variables are q and qdot)"))
+                    );
                 };
                 if self.peek() != Some(b'(') {
                     return Err(self.error("expected `(` after a function name"));
@@ -301,7 +305,10 @@ impl Parser<'_> {
                 }
                 self.i += 1;
                 if args.len() != arity {
-                    return Err(self.error(&format!("`{name}` takes {arity} argument(s), found {}", args.len())));
+                    return Err(self.error(&format!(
+                        "`{name}` takes {arity} argument(s), found {}",
+                        args.len()
+                    )));
                 }
                 Ok(Node::Call(f, args))
             }
@@ -358,9 +365,17 @@ mod tests {
 
     #[test]
     fn errors_give_positions() {
-        for (s, pos) in [("q +", 3), ("q * x", 4), ("sin q", 4), ("(q", 2), ("q $", 2)] {
+        for (s, pos) in [
+            ("q +", 3),
+            ("q * x", 4),
+            ("sin q", 4),
+            ("(q", 2),
+            ("q $", 2),
+        ] {
             match Expression::parse(s) {
-                Err(MusculoskeletalError::Expression { position, .. }) => assert_eq!(position, pos, "{s}"),
+                Err(MusculoskeletalError::Expression { position, .. }) => {
+                    assert_eq!(position, pos, "{s}")
+                }
                 other => panic!("{s}: {other:?}"),
             }
         }

@@ -12,7 +12,8 @@ pub mod model;
 pub mod paths;
 
 pub use model::Model;
-pub use paths::PathData;
+pub use paths::{PathData, WrapMode};
 pub mod dynamics;
 
 pub use dynamics::{AppliedLoad, DynamicsData};
+pub mod tools;

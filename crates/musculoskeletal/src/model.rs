@@ -5,7 +5,7 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use skeleton::{CompiledFunction, NO_DOF};
-use wrapping::{Obstacle, Surface};
+use wrapping::{ClassicMethod, ClassicQuadrant, ClassicShape, Obstacle, Surface};
 
 use crate::error::{MusculoskeletalError, Result};
 use crate::expression::Expression;
@@ -26,7 +26,10 @@ pub(crate) struct Coupler {
 pub(crate) enum PointKind {
     Fixed,
     /// Active while `range[0] ≤ q[coordinate] ≤ range[1]`.
-    Conditional { coordinate: usize, range: [f64; 2] },
+    Conditional {
+        coordinate: usize,
+        range: [f64; 2],
+    },
     /// Location components as functions of coordinates.
     Moving([Option<(usize, CompiledFunction)>; 3]),
 }
@@ -45,7 +48,10 @@ pub(crate) struct WrapDef {
     pub name: String,
     pub body: usize,
     pub body_from_obstacle: Isometry3<f64>,
+    /// The smooth surface for geodesic wrapping.
     pub obstacle: Obstacle,
+    /// OpenSim's shape and quadrant for classic wrapping.
+    pub classic: (ClassicShape, ClassicQuadrant),
     pub active: bool,
 }
 
@@ -54,8 +60,8 @@ pub(crate) struct WrapDef {
 pub(crate) struct MuscleDef {
     pub name: String,
     pub points: Vec<PointDef>,
-    /// (wrap object index, OpenSim 1-based range).
-    pub wraps: Vec<(usize, [i64; 2])>,
+    /// (wrap object index, OpenSim 1-based range, ellipsoid method).
+    pub wraps: Vec<(usize, [i64; 2], ClassicMethod)>,
     pub unit: muscle::Musculotendon,
     pub applies_force: bool,
 }
@@ -78,6 +84,9 @@ pub struct Model {
     pub(crate) coordinate_forces: Vec<(usize, Expression)>,
     /// Per skeleton body: the last dof supporting it (or `NO_DOF`).
     pub(crate) last_dof: Vec<usize>,
+    /// Per skeleton body: the moving body it is welded to (itself if its joint moves; 0 for
+    /// bodies welded to the world).
+    pub(crate) mobilized: Vec<usize>,
 }
 
 fn isometry(p: &skeleton::PoseDescription) -> Isometry3<f64> {
@@ -103,14 +112,13 @@ impl Model {
         let skeleton = skeleton::Model::new(description.skeleton.clone())?;
         let coords = &description.coordinates;
         let coord_index = |name: &str, context: &str| -> Result<usize> {
-            coords
-                .iter()
-                .position(|c| c.name == name)
-                .ok_or_else(|| MusculoskeletalError::UnknownReference {
+            coords.iter().position(|c| c.name == name).ok_or_else(|| {
+                MusculoskeletalError::UnknownReference {
                     context: context.to_string(),
                     kind: "coordinate",
                     name: name.to_string(),
-                })
+                }
+            })
         };
         let mut q_index = Vec::with_capacity(coords.len());
         for c in coords {
@@ -170,26 +178,52 @@ impl Model {
                 WrapShape::Sphere { radius } => Surface::Sphere { radius },
                 WrapShape::Cylinder { radius, .. } => Surface::Cylinder { radius },
                 // a sphere given as an ellipsoid (the UPAT eye) wraps in closed form
-                WrapShape::Ellipsoid { dimensions: [a, b, c] } if a == b && b == c => {
-                    Surface::Sphere { radius: a }
-                }
-                WrapShape::Ellipsoid { dimensions } => Surface::Ellipsoid { semi_axes: Vector3::from(dimensions) },
-                WrapShape::Torus { inner_radius, outer_radius } => Surface::Torus {
+                WrapShape::Ellipsoid {
+                    dimensions: [a, b, c],
+                } if a == b && b == c => Surface::Sphere { radius: a },
+                WrapShape::Ellipsoid { dimensions } => Surface::Ellipsoid {
+                    semi_axes: Vector3::from(dimensions),
+                },
+                WrapShape::Torus {
+                    inner_radius,
+                    outer_radius,
+                } => Surface::Torus {
                     major_radius: outer_radius,
                     minor_radius: inner_radius,
                 },
             };
             let mut obstacle = Obstacle::new(w.name.clone(), surface);
-            match w.quadrant {
-                Quadrant::All => {}
-                Quadrant::Positive(a) => obstacle = obstacle.with_side(Vector3::ith(a, 1.0)),
-                Quadrant::Negative(a) => obstacle = obstacle.with_side(Vector3::ith(a, -1.0)),
-            }
+            let quadrant = match w.quadrant {
+                Quadrant::All => ClassicQuadrant::All,
+                Quadrant::Positive(a) => {
+                    obstacle = obstacle.with_side(Vector3::ith(a, 1.0));
+                    ClassicQuadrant::Positive(a)
+                }
+                Quadrant::Negative(a) => {
+                    obstacle = obstacle.with_side(Vector3::ith(a, -1.0));
+                    ClassicQuadrant::Negative(a)
+                }
+            };
+            let shape = match w.shape {
+                WrapShape::Sphere { radius } => ClassicShape::Sphere { radius },
+                WrapShape::Cylinder { radius, length } => ClassicShape::Cylinder { radius, length },
+                WrapShape::Ellipsoid { dimensions } => ClassicShape::Ellipsoid {
+                    semi_axes: Vector3::from(dimensions),
+                },
+                WrapShape::Torus {
+                    inner_radius,
+                    outer_radius,
+                } => ClassicShape::Torus {
+                    inner_radius,
+                    outer_radius,
+                },
+            };
             wraps.push(WrapDef {
                 name: w.name.clone(),
                 body: body_index(&w.body, &ctx)?,
                 body_from_obstacle: isometry(&w.placement),
                 obstacle,
+                classic: (shape, quadrant),
                 active: w.active,
             });
         }
@@ -226,14 +260,20 @@ impl Model {
             }
             let mut mw = Vec::new();
             for w in &m.path.wraps {
-                let k = wraps.iter().position(|o: &WrapDef| o.name == w.wrap_object).ok_or_else(|| {
-                    MusculoskeletalError::UnknownReference {
+                let k = wraps
+                    .iter()
+                    .position(|o: &WrapDef| o.name == w.wrap_object)
+                    .ok_or_else(|| MusculoskeletalError::UnknownReference {
                         context: ctx.clone(),
                         kind: "wrap object",
                         name: w.wrap_object.clone(),
-                    }
-                })?;
-                mw.push((k, w.range));
+                    })?;
+                let method = match w.method.to_ascii_lowercase().as_str() {
+                    "midpoint" => ClassicMethod::Midpoint,
+                    "axial" => ClassicMethod::Axial,
+                    _ => ClassicMethod::Hybrid,
+                };
+                mw.push((k, w.range, method));
             }
             muscles.push(MuscleDef {
                 name: m.name.clone(),
@@ -253,7 +293,13 @@ impl Model {
         // last supporting dof of each body
         let nb = skeleton.nbody();
         let mut last_dof = vec![NO_DOF; nb + 1];
+        let mut mobilized = vec![0; nb + 1];
         for b in 1..=nb {
+            mobilized[b] = if skeleton.joint(b).nv() > 0 {
+                b
+            } else {
+                mobilized[skeleton.parent(b)]
+            };
             let nv_b = skeleton.joint(b).nv();
             last_dof[b] = if nv_b > 0 {
                 skeleton.idx_v(b) + nv_b - 1
@@ -270,6 +316,7 @@ impl Model {
             muscles,
             coordinate_forces,
             last_dof,
+            mobilized,
         })
     }
 
@@ -295,7 +342,10 @@ impl Model {
 
     /// Index of a coordinate by name.
     pub fn coordinate_index(&self, name: &str) -> Option<usize> {
-        self.description.coordinates.iter().position(|c| c.name == name)
+        self.description
+            .coordinates
+            .iter()
+            .position(|c| c.name == name)
     }
 
     /// Skeleton q/v index of OpenSim coordinate `k`.
@@ -335,7 +385,12 @@ impl Model {
 
     /// Default coordinate values (OpenSim `default_value`), couplers applied.
     pub fn default_coordinates(&self) -> Vec<f64> {
-        let mut q: Vec<f64> = self.description.coordinates.iter().map(|c| c.default_value).collect();
+        let mut q: Vec<f64> = self
+            .description
+            .coordinates
+            .iter()
+            .map(|c| c.default_value)
+            .collect();
         self.enforce_couplers(&mut q);
         q
     }
@@ -372,13 +427,20 @@ impl Model {
         if x.len() != self.ncoord() {
             return Err(MusculoskeletalError::InvalidInput {
                 what: what.to_string(),
-                message: format!("expected {} values (one per coordinate), found {}", self.ncoord(), x.len()),
+                message: format!(
+                    "expected {} values (one per coordinate), found {}",
+                    self.ncoord(),
+                    x.len()
+                ),
             });
         }
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
             return Err(MusculoskeletalError::InvalidInput {
                 what: what.to_string(),
-                message: format!("coordinate `{}` is {}", self.description.coordinates[k].name, x[k]),
+                message: format!(
+                    "coordinate `{}` is {}",
+                    self.description.coordinates[k].name, x[k]
+                ),
             });
         }
         Ok(())

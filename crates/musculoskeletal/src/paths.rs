@@ -14,11 +14,39 @@ use std::collections::HashMap;
 
 use liegroup::SE3;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
 use skeleton::{NO_DOF, Transform};
-use wrapping::{WirePath, WrapData, WrapSettings};
+use wrapping::{
+    ClassicObstacle, ClassicPath, ClassicState, ClassicWrap, WirePath, WrapData, WrapSettings,
+};
 
 use crate::error::{MusculoskeletalError, Result};
 use crate::model::{Model, PointKind};
+
+/// How wires wrap over obstacles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WrapMode {
+    /// OpenSim's classic wrap algorithms (`wrapping::classic`): the lengths OpenSim computes,
+    /// and its force-based moment arms (which, for wrapped paths, are not exactly −dL/dq of
+    /// those lengths). The default, so results match OpenSim.
+    #[default]
+    OpenSim,
+    /// Locally shortest wires by geodesics (`wrapping::solve_path`): the physically shortest
+    /// path, and moment arms that are the exact −dL/dq.
+    Geodesic,
+}
+
+/// Per-muscle workspace of the classic wrap mode.
+#[derive(Debug, Clone, Default)]
+struct ClassicCache {
+    state: ClassicState,
+    out: ClassicPath,
+    obstacles: Vec<ClassicObstacle>,
+    wraps: Vec<ClassicWrap>,
+    point_bodies: Vec<usize>,
+    obstacle_bodies: Vec<usize>,
+}
 
 /// Reusable workspace for path computations (one per thread).
 #[derive(Debug, Clone)]
@@ -41,8 +69,11 @@ pub struct PathData {
     pt_body: Vec<usize>,
     pt_moving: Vec<usize>,
     caches: Vec<HashMap<u64, (WirePath, WrapData)>>,
-    /// Wrapping settings.
+    classic: Vec<ClassicCache>,
+    /// Wrapping settings (geodesic mode).
     pub settings: WrapSettings,
+    /// How wires wrap. Default: [`WrapMode::OpenSim`].
+    pub wrap_mode: WrapMode,
 }
 
 impl PathData {
@@ -64,7 +95,9 @@ impl PathData {
             pt_body: Vec::new(),
             pt_moving: Vec::new(),
             caches: vec![HashMap::new(); model.nmuscle()],
+            classic: vec![ClassicCache::default(); model.nmuscle()],
             settings: WrapSettings::default(),
+            wrap_mode: WrapMode::default(),
         }
     }
 
@@ -128,7 +161,12 @@ impl Model {
 
     /// Lengthening speeds (m/s) at `q`, `qdot`: dL/dt = −Σ_k r_k q̇_k over independent
     /// coordinates. Also leaves lengths and moment arms in `data`.
-    pub fn lengthening_speeds(&self, data: &mut PathData, q: &[f64], qdot: &[f64]) -> Result<Vec<f64>> {
+    pub fn lengthening_speeds(
+        &self,
+        data: &mut PathData,
+        q: &[f64],
+        qdot: &[f64],
+    ) -> Result<Vec<f64>> {
         self.check("speeds", qdot)?;
         self.moment_arms(data, q)?;
         let mut v = vec![0.0; self.nmuscle()];
@@ -197,7 +235,8 @@ impl Model {
             if i < 64 {
                 mask |= 1 << i;
             }
-            data.pts.push((data.world_from_body[p.body] * nalgebra::Point3::from(local)).coords);
+            data.pts
+                .push((data.world_from_body[p.body] * nalgebra::Point3::from(local)).coords);
             data.pt_body.push(i);
         }
         let n = data.pts.len();
@@ -215,7 +254,9 @@ impl Model {
         let mut obstacle_grad: Vec<(usize, Vector6<f64>)> = Vec::new();
         let straight = active_wraps.is_empty()
             || (0..def.wraps.len()).all(|w| !self.wraps[def.wraps[w].0].active);
-        let length = if straight {
+        let length = if !def.wraps.is_empty() && data.wrap_mode == WrapMode::OpenSim {
+            self.classic_length(data, m, n, &mut g, &mut obstacle_grad)?
+        } else if straight {
             let mut l = 0.0;
             for i in 0..n - 1 {
                 let d = data.pts[i + 1] - data.pts[i];
@@ -235,17 +276,21 @@ impl Model {
             let mut key = mask;
             let mut used = Vec::with_capacity(active_wraps.len());
             for &w in &active_wraps {
-                let (obj, range) = def.wraps[w];
+                let (obj, range, _) = def.wraps[w];
                 // OpenSim: no wrap over an obstacle that contains an end of the segment
                 if let Some(span) = self.wrap_span(data, def, obj, range, n) {
                     spans[span].push(used.len());
-                    key = key.wrapping_mul(1_000_003).wrapping_add((span as u64) << 8 | w as u64);
+                    key = key
+                        .wrapping_mul(1_000_003)
+                        .wrapping_add((span as u64) << 8 | w as u64);
                     used.push(w);
                 }
             }
             let active_wraps = used;
-            let obstacles: Vec<wrapping::Obstacle> =
-                active_wraps.iter().map(|&w| self.wraps[def.wraps[w].0].obstacle.clone()).collect();
+            let obstacles: Vec<wrapping::Obstacle> = active_wraps
+                .iter()
+                .map(|&w| self.wraps[def.wraps[w].0].obstacle.clone())
+                .collect();
             let poses: Vec<SE3> = active_wraps
                 .iter()
                 .map(|&w| {
@@ -258,9 +303,13 @@ impl Model {
             let entry = match cache.entry(key) {
                 std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
                 std::collections::hash_map::Entry::Vacant(v) => {
-                    let path = WirePath::new(def.name.clone(), obstacles, spans).map_err(|source| {
-                        MusculoskeletalError::Wrap { muscle: def.name.clone(), source }
-                    })?;
+                    let path =
+                        WirePath::new(def.name.clone(), obstacles, spans).map_err(|source| {
+                            MusculoskeletalError::Wrap {
+                                muscle: def.name.clone(),
+                                source,
+                            }
+                        })?;
                     let wd = WrapData::new(&path);
                     v.insert((path, wd))
                 }
@@ -271,8 +320,12 @@ impl Model {
                 Ok(l) => l,
                 Err(_) => {
                     wd.reset();
-                    wrapping::solve_path(path, wd, &data.pts, &poses, &data.settings)
-                        .map_err(|source| MusculoskeletalError::Wrap { muscle: def.name.clone(), source })?
+                    wrapping::solve_path(path, wd, &data.pts, &poses, &data.settings).map_err(
+                        |source| MusculoskeletalError::Wrap {
+                            muscle: def.name.clone(),
+                            source,
+                        },
+                    )?
                 }
             };
             if gradient {
@@ -295,11 +348,112 @@ impl Model {
         Ok(length)
     }
 
-    /// Which segment (index into the active points) a wrap applies to.
-    fn wrap_span(&self, data: &PathData, def: &crate::model::MuscleDef, obj: usize, range: [i64; 2], n: usize) -> Option<usize> {
+    /// Length by OpenSim's classic wrapping; fills the point and obstacle gradients.
+    fn classic_length(
+        &self,
+        data: &mut PathData,
+        m: usize,
+        n: usize,
+        g: &mut [Vector3<f64>],
+        obstacle_grad: &mut Vec<(usize, Vector6<f64>)>,
+    ) -> Result<f64> {
+        let def = &self.muscles[m];
         let npts = def.points.len() as i64;
-        let lo = if range[0] < 1 { 0 } else { (range[0] - 1).min(npts - 1) as usize };
-        let hi = if range[1] < 1 { npts as usize - 1 } else { (range[1] - 1).min(npts - 1) as usize };
+        let cache = &mut data.classic[m];
+        if cache.obstacles.len() != def.wraps.len() {
+            cache.obstacles = def
+                .wraps
+                .iter()
+                .map(|&(obj, _, method)| {
+                    let o = &self.wraps[obj];
+                    ClassicObstacle {
+                        name: o.name.clone(),
+                        shape: o.classic.0.clone(),
+                        quadrant: o.classic.1,
+                        method,
+                        world_from_obstacle: Isometry3::identity(),
+                        active: o.active,
+                    }
+                })
+                .collect();
+        }
+        cache.wraps.clear();
+        cache.obstacle_bodies.clear();
+        for (i, &(obj, range, _)) in def.wraps.iter().enumerate() {
+            let o = &self.wraps[obj];
+            cache.obstacles[i].world_from_obstacle =
+                data.world_from_body[o.body] * o.body_from_obstacle;
+            cache.obstacle_bodies.push(self.mobilized[o.body]);
+            // first and last active point within OpenSim's 1-based range
+            let lo = if range[0] < 1 {
+                0
+            } else {
+                (range[0] - 1).min(npts - 1) as usize
+            };
+            let hi = if range[1] < 1 {
+                npts as usize - 1
+            } else {
+                (range[1] - 1).min(npts - 1) as usize
+            };
+            let first = data.pt_body.iter().position(|&p| p >= lo && p <= hi);
+            let last = data.pt_body.iter().rposition(|&p| p >= lo && p <= hi);
+            let (first, last) = match (first, last) {
+                (Some(f), Some(l)) => (f, l),
+                _ => (1, 0), // no active point in range: OpenSim stops wrapping here
+            };
+            cache.wraps.push(ClassicWrap {
+                obstacle: i,
+                first,
+                last,
+            });
+        }
+        cache.point_bodies.clear();
+        cache.point_bodies.extend(
+            data.pt_body
+                .iter()
+                .map(|&p| self.mobilized[def.points[p].body]),
+        );
+        cache
+            .state
+            .set_bodies(&cache.point_bodies, &cache.obstacle_bodies);
+        wrapping::classic_path_into(
+            &data.pts,
+            &cache.obstacles,
+            &cache.wraps,
+            &mut cache.state,
+            &mut cache.out,
+        )
+        .map_err(|source| MusculoskeletalError::Wrap {
+            muscle: def.name.clone(),
+            source,
+        })?;
+        g[..n].copy_from_slice(&cache.out.dlen_dpoint[..n]);
+        for (i, &(obj, _, _)) in def.wraps.iter().enumerate() {
+            obstacle_grad.push((obj, cache.out.dlen_dobstacle[i]));
+        }
+        Ok(cache.out.length)
+    }
+
+    /// Which segment (index into the active points) a wrap applies to.
+    fn wrap_span(
+        &self,
+        data: &PathData,
+        def: &crate::model::MuscleDef,
+        obj: usize,
+        range: [i64; 2],
+        n: usize,
+    ) -> Option<usize> {
+        let npts = def.points.len() as i64;
+        let lo = if range[0] < 1 {
+            0
+        } else {
+            (range[0] - 1).min(npts - 1) as usize
+        };
+        let hi = if range[1] < 1 {
+            npts as usize - 1
+        } else {
+            (range[1] - 1).min(npts - 1) as usize
+        };
         // active indices of the range ends
         let first = data.pt_body.iter().position(|&i| i >= lo).unwrap_or(0);
         let last = data.pt_body.iter().rposition(|&i| i <= hi).unwrap_or(n - 1);
@@ -333,7 +487,13 @@ impl Model {
     }
 
     /// Accumulates ∂L/∂q (skeleton order) from point and obstacle gradients.
-    fn length_gradient(&self, data: &mut PathData, m: usize, g: &[Vector3<f64>], og: &[(usize, Vector6<f64>)]) {
+    fn length_gradient(
+        &self,
+        data: &mut PathData,
+        m: usize,
+        g: &[Vector3<f64>],
+        og: &[(usize, Vector6<f64>)],
+    ) {
         let def = &self.muscles[m];
         data.grad.iter_mut().for_each(|x| *x = 0.0);
         for &b in &data.touched {
@@ -345,7 +505,7 @@ impl Model {
             if b == 0 {
                 return;
             }
-            if data.wrench_f[b] == Vector3::zeros() && data.wrench_m[b] == Vector3::zeros() {
+            if !data.touched.contains(&b) {
                 data.touched.push(b);
             }
             data.wrench_f[b] += f;
@@ -358,7 +518,9 @@ impl Model {
         }
         for (obj, gw) in og {
             let o = &self.wraps[*obj];
-            let c = (data.world_from_body[o.body] * o.body_from_obstacle).translation.vector;
+            let c = (data.world_from_body[o.body] * o.body_from_obstacle)
+                .translation
+                .vector;
             let gv: Vector3<f64> = gw.fixed_rows::<3>(0).into();
             let gw_: Vector3<f64> = gw.fixed_rows::<3>(3).into();
             add(data, o.body, gv, c.cross(&gv) + gw_);
@@ -371,7 +533,12 @@ impl Model {
             let mut j = self.last_dof[b];
             while j != NO_DOF {
                 let col = jac.column(j);
-                data.grad[j] += col[0] * f.x + col[1] * f.y + col[2] * f.z + col[3] * mo.x + col[4] * mo.y + col[5] * mo.z;
+                data.grad[j] += col[0] * f.x
+                    + col[1] * f.y
+                    + col[2] * f.z
+                    + col[3] * mo.x
+                    + col[4] * mo.y
+                    + col[5] * mo.z;
                 j = dof_parent[j];
             }
         }
@@ -403,7 +570,11 @@ fn segment_clearance(s: &wrapping::Surface, a: &Vector3<f64>, b: &Vector3<f64>) 
     use wrapping::Surface;
     let closest = |a: Vector3<f64>, b: Vector3<f64>| -> Vector3<f64> {
         let d = b - a;
-        let t = if d.norm_squared() > 0.0 { (-a.dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if d.norm_squared() > 0.0 {
+            (-a.dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         a + d * t
     };
     match s {

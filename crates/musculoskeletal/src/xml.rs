@@ -152,7 +152,6 @@ impl<'a, 'input> Ctx<'a, 'input> {
             other => Err(self.err(c, format!("expected true or false, found `{other}`"))),
         }
     }
-
 }
 
 /// First child element with this tag.
@@ -169,10 +168,7 @@ pub(crate) fn elements<'a, 'input>(
 }
 
 /// The element children of `<tag><objects>…</objects></tag>` (OpenSim's Set layout).
-pub(crate) fn set_objects<'a, 'input>(
-    node: Node<'a, 'input>,
-    tag: &str,
-) -> Vec<Node<'a, 'input>> {
+pub(crate) fn set_objects<'a, 'input>(node: Node<'a, 'input>, tag: &str) -> Vec<Node<'a, 'input>> {
     child(node, tag)
         .and_then(|s| child(s, "objects"))
         .map(|o| elements(o).collect())

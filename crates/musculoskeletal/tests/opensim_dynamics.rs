@@ -12,7 +12,11 @@ fn json(name: &str) -> Value {
 }
 
 fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 /// `InverseDynamicsSolver.solve` at random (q, q̇, q̈), gravity only: both sides are exact
@@ -20,25 +24,46 @@ fn floats(v: &Value) -> Vec<f64> {
 fn gravity_id(model_file: &str, fixture: &str) {
     let model = Model::import(format!("{ROOT}{model_file}")).unwrap();
     let fx = json(fixture);
-    let names: Vec<&str> = fx["coordinate_names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let ours: Vec<&str> = model.coordinates().iter().map(|c| c.name.as_str()).collect();
+    let names: Vec<&str> = fx["coordinate_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let ours: Vec<&str> = model
+        .coordinates()
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
     assert_eq!(names, ours);
     let mut data = DynamicsData::new(&model);
     let mut worst: f64 = 0.0;
     for s in fx["samples"].as_array().unwrap() {
         let tau = model
-            .inverse_dynamics(&mut data, &floats(&s["q"]), &floats(&s["qdot"]), &floats(&s["qddot"]), &[])
+            .inverse_dynamics(
+                &mut data,
+                &floats(&s["q"]),
+                &floats(&s["qdot"]),
+                &floats(&s["qddot"]),
+                &[],
+            )
             .unwrap();
         for (a, b) in tau.iter().zip(floats(&s["generalized_forces"])) {
             worst = worst.max((a - b).abs() / (1.0 + b.abs()));
         }
     }
-    assert!(worst < 1e-9, "{fixture}: worst relative difference {worst:e}");
+    assert!(
+        worst < 1e-9,
+        "{fixture}: worst relative difference {worst:e}"
+    );
 }
 
 #[test]
 fn gait2392_gravity_id_matches_opensim() {
-    gravity_id("assets/opensim/gait2392/subject01_simbody.osim", "gait2392_id_gravity.json");
+    gravity_id(
+        "assets/opensim/gait2392/subject01_simbody.osim",
+        "gait2392_id_gravity.json",
+    );
 }
 
 #[test]
@@ -49,12 +74,17 @@ fn arm26_gravity_id_matches_opensim() {
 /// Lengthening speeds `getLengtheningSpeed` at random (q, q̇) for unwrapped muscles.
 #[test]
 fn gait2392_lengthening_speeds_match_opensim() {
-    let model = Model::import(format!("{ROOT}assets/opensim/gait2392/subject01_simbody.osim")).unwrap();
+    let model = Model::import(format!(
+        "{ROOT}assets/opensim/gait2392/subject01_simbody.osim"
+    ))
+    .unwrap();
     let fx = json("gait2392_velocity.json");
     let mut data = PathData::new(&model);
     let samples = fx["samples"].as_array().unwrap();
     for s in samples {
-        let v = model.lengthening_speeds(&mut data, &floats(&s["q"]), &floats(&s["u"])).unwrap();
+        let v = model
+            .lengthening_speeds(&mut data, &floats(&s["q"]), &floats(&s["u"]))
+            .unwrap();
         let expect = floats(&s["lengthening_speeds"]);
         for (m, (a, b)) in v.iter().zip(&expect).enumerate() {
             assert!((a - b).abs() < 1e-9, "muscle {m}: ours {a}, OpenSim {b}");

@@ -77,13 +77,26 @@
 //!   below the closed-form shortest path outside the cylinder; ours is the closed form.
 //! * Capped cylinders, capsules and parry3d shapes are not implemented: obstacles are the
 //!   four smooth analytic surfaces, and segment–obstacle tests are closed forms.
+//!
+//! # OpenSim-compatible mode
+//! [`classic`] reimplements OpenSim 4.x's classic `WrapSphere`, `WrapCylinder`,
+//! `WrapEllipsoid` and `WrapTorus` and `GeometryPath::applyWrapObjects` (segment choice by
+//! least length change, mandatory wraps, quadrants, points inside objects, up to 8 passes over
+//! several wrap objects, the ellipsoid methods) with OpenSim's moment-arm semantics, to
+//! reproduce OpenSim's lengths and moment arms rather than the shortest path:
+//! [`classic_path`].
 
+pub mod classic;
 mod closed_form;
 mod error;
 mod ngv;
 mod path;
 mod surface;
 
+pub use classic::{
+    ClassicMethod, ClassicObstacle, ClassicPath, ClassicQuadrant, ClassicShape, ClassicState,
+    ClassicWrap, classic_path, classic_path_into,
+};
 pub use closed_form::{ClosedFormWrap, wrap_cylinder, wrap_sphere};
 pub use error::WrapError;
 pub use path::{

@@ -115,7 +115,10 @@ pub enum MotionError {
         found: usize,
     },
     /// The time column is not increasing where it has to be.
-    #[error("{}: time {time} at row {row} is not after the previous time {previous}", source_name(path))]
+    #[error(
+        "{}: time {time} at row {row} is not after the previous time {previous}",
+        source_name(path)
+    )]
     Time {
         /// The file the table came from, if any.
         path: Option<PathBuf>,

@@ -53,7 +53,12 @@ fn butterworth3(dt: f64, fc: f64) -> ([f64; 4], [f64; 4]) {
     let wa2 = wa * wa;
     let wa3 = wa * wa * wa;
     let denom = (wa + 1.0) * (wa * wa + wa + 1.0);
-    let a = [wa3 / denom, 3.0 * wa3 / denom, 3.0 * wa3 / denom, wa3 / denom];
+    let a = [
+        wa3 / denom,
+        3.0 * wa3 / denom,
+        3.0 * wa3 / denom,
+        wa3 / denom,
+    ];
     let b = [
         1.0,
         (3.0 * wa3 + 2.0 * wa2 - 2.0 * wa - 3.0) / denom,
@@ -218,7 +223,7 @@ impl Storage {
             let i = self
                 .time()
                 .windows(2)
-                .position(|w| w[1] - w[0] < f64::EPSILON)
+                .position(|w| w[1] < w[0] + f64::EPSILON)
                 .map_or(1, |i| i + 1);
             return Err(MotionError::Time {
                 path: self.source().map(|p| p.to_path_buf()),
@@ -283,7 +288,8 @@ impl ProcessedCoordinates {
     ///    `find_index(min(last, t1))`.
     ///
     /// # Errors
-    /// [`MotionError::InvalidArgument`] for an empty or inverted time range; as
+    /// [`MotionError::InvalidArgument`] for an inverted or NaN time range (infinite ends are
+    /// fine); as
     /// [`Storage::lowpass_iir`] and [`GcvSplineSet::fit`].
     ///
     /// # Example
@@ -303,10 +309,11 @@ impl ProcessedCoordinates {
         time_range: (f64, f64),
     ) -> Result<Self> {
         let (t0, t1) = time_range;
-        if !(t0.is_finite() && t1.is_finite() && t0 <= t1) {
+        // infinite ends are allowed: OpenSim's default range is (−∞, ∞)
+        if t0.is_nan() || t1.is_nan() || t0 > t1 {
             return Err(MotionError::InvalidArgument {
                 what: "time range".into(),
-                message: format!("[{t0}, {t1}] is not an ordered pair of finite times"),
+                message: format!("[{t0}, {t1}] is not an ordered pair of times"),
             });
         }
         let mut table = coordinates.clone();

@@ -19,6 +19,21 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{MotionError, Result};
 
+/// Offset of E(l, i) (l ∈ −m..m, i ∈ 1..n) in column-major band storage (a macro so that the
+/// index arithmetic is inlined even in unoptimised builds).
+macro_rules! ew {
+    ($m:expr, $l:expr, $i:expr) => {
+        (($l + $m) + ($i - 1) * (2 * $m + 1)) as usize
+    };
+}
+
+/// Offset of B(l, i) (l ∈ −m+1..m−1, i ∈ 1..n).
+macro_rules! bw {
+    ($m:expr, $l:expr, $i:expr) => {
+        (($l + $m - 1) + ($i - 1) * (2 * $m - 1)) as usize
+    };
+}
+
 /// How the smoothing parameter is chosen (GCVSPL's `MD` argument).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Smoothing {
@@ -66,7 +81,7 @@ impl GcvBasis {
     /// Prepares the fit of degree `degree` (odd, 1…7) on knots `x` (strictly increasing, at
     /// least `degree + 1` of them), all weights 1.
     pub(crate) fn new(degree: usize, x: &[f64], what: &str) -> Result<Self> {
-        if degree % 2 == 0 || degree == 0 || degree > 2 * MAX_HALF_ORDER - 1 {
+        if degree.is_multiple_of(2) || degree > 2 * MAX_HALF_ORDER - 1 {
             return Err(MotionError::InvalidArgument {
                 what: format!("{what}: spline degree"),
                 message: format!("{degree} is not one of 1, 3, 5, 7"),
@@ -81,7 +96,13 @@ impl GcvBasis {
                 needed: 2 * m,
             });
         }
-        if let Some(i) = (1..n).find(|&i| x[i] <= x[i - 1] || !x[i].is_finite()) {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(MotionError::InvalidArgument {
+                what: format!("{what}: knot {i}"),
+                message: format!("{} is not finite", x[i]),
+            });
+        }
+        if let Some(i) = (1..n).find(|&i| x[i] <= x[i - 1]) {
             return Err(MotionError::Time {
                 path: None,
                 row: i,
@@ -131,7 +152,7 @@ impl GcvBasis {
             c: vec![0.0; self.n],
             stat: [0.0; 7],
         };
-        let mut criterion = |r: f64, work: &mut FitWork| self.splc(y, mode, val, r, work);
+        let criterion = |r: f64, work: &mut FitWork| self.splc(y, mode, val, r, work);
         let mut r1;
         if mode == 1 {
             r1 = val;
@@ -161,11 +182,12 @@ impl GcvBasis {
                     if gf3 > gf2 {
                         break;
                     }
-                    if work.stat[4] >= 999_999_999_999_999.88 {
+                    // GCVSPL's bound 999999999999999.88, i.e. this binary64 value
+                    if work.stat[4] >= 999_999_999_999_999.9 {
                         done = true;
                         break;
                     }
-                    r2 = r3;
+                    // (GCVSPL also moves r2 up here; it is reset before it is read)
                     gf2 = gf3;
                     r3 *= 2.0;
                 }
@@ -238,11 +260,11 @@ impl GcvBasis {
             let km = -(m.min(i - 1));
             let kp = m.min(n - i);
             for l in km..=kp {
-                let e = self.we[ew(m, l, i)];
-                w.bwe[ew(m, l, i)] = if l.abs() == m {
+                let e = self.we[ew!(m, l, i)];
+                w.bwe[ew!(m, l, i)] = if l.abs() == m {
                     dp * e
                 } else {
-                    self.b[bw(m, l, i)] + dp * e
+                    self.b[bw!(m, l, i)] + dp * e
                 };
             }
         }
@@ -257,7 +279,7 @@ impl GcvBasis {
             let km = -((m - 1).min(i - 1));
             let kp = (m - 1).min(n - i);
             for l in km..=kp {
-                dt += self.b[bw(m, l, i)] * w.c[(i + l - 1) as usize];
+                dt += self.b[bw!(m, l, i)] * w.c[(i + l - 1) as usize];
             }
             esn += dt * dt;
         }
@@ -282,18 +304,6 @@ struct FitWork {
     stat: [f64; 7],
 }
 
-/// Offset of E(l, i) (l ∈ −m..m, i ∈ 1..n) in column-major band storage.
-#[inline]
-fn ew(m: isize, l: isize, i: isize) -> usize {
-    ((l + m) + (i - 1) * (2 * m + 1)) as usize
-}
-
-/// Offset of B(l, i) (l ∈ −m+1..m−1, i ∈ 1..n).
-#[inline]
-fn bw(m: isize, l: isize, i: isize) -> usize {
-    ((l + m - 1) + (i - 1) * (2 * m - 1)) as usize
-}
-
 /// The local basis at the knots (GCVSPL's BASIS): B(−m+1..m−1, n) and its mean |entry|.
 fn basis(m: usize, xs: &[f64]) -> (Vec<f64>, f64) {
     let n = xs.len() as isize;
@@ -302,7 +312,7 @@ fn basis(m: usize, xs: &[f64]) -> (Vec<f64>, f64) {
     let x = |i: isize| xs[(i - 1) as usize];
     if m == 1 {
         for i in 1..=n {
-            b[bw(mi, 0, i)] = 1.0;
+            b[bw!(mi, 0, i)] = 1.0;
         }
         return (b, 1.0);
     }
@@ -363,19 +373,19 @@ fn basis(m: usize, xs: &[f64]) -> (Vec<f64>, f64) {
             }
         }
         for j in -mm1..=mm1 {
-            b[bw(mi, j, l)] = q[qi(j)];
+            b[bw!(mi, j, l)] = q[qi(j)];
         }
     }
     for i in 1..=mm1 {
         for k in i..=mm1 {
-            b[bw(mi, -k, i)] = 0.0;
-            b[bw(mi, k, n + 1 - i)] = 0.0;
+            b[bw!(mi, -k, i)] = 0.0;
+            b[bw!(mi, k, n + 1 - i)] = 0.0;
         }
     }
     let mut bl = 0.0;
     for i in 1..=n {
         for k in -mm1..=mm1 {
-            bl += b[bw(mi, k, i)].abs();
+            bl += b[bw!(mi, k, i)].abs();
         }
     }
     (b, bl / n as f64)
@@ -483,28 +493,28 @@ fn penalty(m: usize, xs: &[f64], w: &[f64]) -> (Vec<f64>, f64) {
 /// In-place LU decomposition of a band matrix E(−m..m, n) without pivoting (GCVSPL's BANDET).
 fn band_decompose(e: &mut [f64], m: isize, n: isize) {
     for i in 1..=n {
-        let mut di = e[ew(m, 0, i)];
+        let mut di = e[ew!(m, 0, i)];
         let mi = m.min(i - 1);
         if mi >= 1 {
             for k in 1..=mi {
-                di -= e[ew(m, -k, i)] * e[ew(m, k, i - k)];
+                di -= e[ew!(m, -k, i)] * e[ew!(m, k, i - k)];
             }
-            e[ew(m, 0, i)] = di;
+            e[ew!(m, 0, i)] = di;
         }
         let lm = m.min(n - i);
         if lm >= 1 {
             for l in 1..=lm {
-                let mut dl = e[ew(m, -l, i + l)];
+                let mut dl = e[ew!(m, -l, i + l)];
                 let km = (m - l).min(i - 1);
                 if km >= 1 {
-                    let mut du = e[ew(m, l, i)];
+                    let mut du = e[ew!(m, l, i)];
                     for k in 1..=km {
-                        du -= e[ew(m, -k, i)] * e[ew(m, l + k, i - k)];
-                        dl -= e[ew(m, -l - k, l + i)] * e[ew(m, k, i - k)];
+                        du -= e[ew!(m, -k, i)] * e[ew!(m, l + k, i - k)];
+                        dl -= e[ew!(m, -l - k, l + i)] * e[ew!(m, k, i - k)];
                     }
-                    e[ew(m, l, i)] = du;
+                    e[ew!(m, l, i)] = du;
                 }
-                e[ew(m, -l, i + l)] = dl / di;
+                e[ew!(m, -l, i + l)] = dl / di;
             }
         }
     }
@@ -518,57 +528,57 @@ fn band_solve(e: &[f64], y: &[f64], c: &mut [f64], m: isize, n: isize) {
         let mi = m.min(i - 1);
         let mut d = y[cu(i)];
         for l in 1..=mi {
-            d -= e[ew(m, -l, i)] * c[cu(i - l)];
+            d -= e[ew!(m, -l, i)] * c[cu(i - l)];
         }
         c[cu(i)] = d;
     }
-    c[cu(n)] /= e[ew(m, 0, n)];
+    c[cu(n)] /= e[ew!(m, 0, n)];
     for i in (1..n).rev() {
         let mi = m.min(n - i);
         let mut d = c[cu(i)];
         for l in 1..=mi {
-            d -= e[ew(m, l, i)] * c[cu(i + l)];
+            d -= e[ew!(m, l, i)] * c[cu(i + l)];
         }
-        c[cu(i)] = d / e[ew(m, 0, i)];
+        c[cu(i)] = d / e[ew!(m, 0, i)];
     }
 }
 
 /// Central band of the inverse of the decomposed matrix `e` (overwritten) and
 /// `trace(B·E⁻¹)` with `b` = the penalty band (GCVSPL's TRINV).
 fn band_trace_inverse(b: &[f64], e: &mut [f64], m: isize, n: isize) -> f64 {
-    e[ew(m, 0, n)] = 1.0 / e[ew(m, 0, n)];
+    e[ew!(m, 0, n)] = 1.0 / e[ew!(m, 0, n)];
     for i in (1..n).rev() {
         let mi = m.min(n - i);
-        let mut dd = 1.0 / e[ew(m, 0, i)];
+        let mut dd = 1.0 / e[ew!(m, 0, i)];
         for k in 1..=mi {
-            e[ew(m, k, n)] = e[ew(m, k, i)] * dd;
-            e[ew(m, -k, 1)] = e[ew(m, -k, k + i)];
+            e[ew!(m, k, n)] = e[ew!(m, k, i)] * dd;
+            e[ew!(m, -k, 1)] = e[ew!(m, -k, k + i)];
         }
         dd += dd;
         for j in (1..=mi).rev() {
             let mut du = 0.0;
             let mut dl = 0.0;
             for k in 1..=mi {
-                du -= e[ew(m, k, n)] * e[ew(m, j - k, i + k)];
-                dl -= e[ew(m, -k, 1)] * e[ew(m, k - j, i + j)];
+                du -= e[ew!(m, k, n)] * e[ew!(m, j - k, i + k)];
+                dl -= e[ew!(m, -k, 1)] * e[ew!(m, k - j, i + j)];
             }
-            e[ew(m, j, i)] = du;
-            e[ew(m, -j, j + i)] = dl;
-            dd -= e[ew(m, j, n)] * dl + e[ew(m, -j, 1)] * du;
+            e[ew!(m, j, i)] = du;
+            e[ew!(m, -j, j + i)] = dl;
+            dd -= e[ew!(m, j, n)] * dl + e[ew!(m, -j, 1)] * du;
         }
-        e[ew(m, 0, i)] = dd / 2.0;
+        e[ew!(m, 0, i)] = dd / 2.0;
     }
     let mut dd = 0.0;
     for i in 1..=n {
         let mn = -(m.min(i - 1));
         let mp = m.min(n - i);
         for k in mn..=mp {
-            dd += b[ew(m, k, i)] * e[ew(m, -k, k + i)];
+            dd += b[ew!(m, k, i)] * e[ew!(m, -k, k + i)];
         }
     }
     for k in 1..=m {
-        e[ew(m, k, n)] = 0.0;
-        e[ew(m, -k, 1)] = 0.0;
+        e[ew!(m, k, n)] = 0.0;
+        e[ew!(m, -k, 1)] = 0.0;
     }
     dd
 }

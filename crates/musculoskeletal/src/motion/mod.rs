@@ -20,11 +20,18 @@
 //! ```
 
 mod error;
+mod external_loads;
 mod filter;
 mod gcv_spline;
+mod setup;
 mod storage;
+mod trc;
+mod xml;
 
 pub use error::{MotionError, Result};
+pub use external_loads::{ExternalForceSpec, ExternalForceValue, ExternalLoads, ExternalLoadsData};
 pub use filter::{ProcessedCoordinates, lowpass_iir, pad_signal};
 pub use gcv_spline::{GcvSpline, GcvSplineSet, Smoothing};
+pub use setup::{AnalyzeSetup, InverseDynamicsSetup, StaticOptimizationSettings};
 pub use storage::Storage;
+pub use trc::MarkerData;

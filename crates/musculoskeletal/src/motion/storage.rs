@@ -22,6 +22,7 @@ pub struct Storage {
     time: Vec<f64>,
     values: Vec<f64>,
     source: Option<PathBuf>,
+    warnings: Vec<String>,
 }
 
 /// Header keys the writer produces itself (and so does not copy from [`Storage::header`]).
@@ -46,9 +47,8 @@ impl Storage {
     /// holds `time.len() × labels.len()` numbers row by row.
     ///
     /// # Errors
-    /// [`MotionError::InvalidArgument`] when the sizes disagree or a label is empty or repeated,
-    /// [`MotionError::BadValue`]-like [`MotionError::InvalidArgument`] for a non-finite value,
-    /// [`MotionError::Time`] when time decreases.
+    /// [`MotionError::InvalidArgument`] when the sizes disagree, a label is empty or contains
+    /// white space, or a value is not finite; [`MotionError::Time`] when time decreases.
     pub fn new(
         name: impl Into<String>,
         labels: Vec<String>,
@@ -65,6 +65,7 @@ impl Storage {
             time,
             values,
             source: None,
+            warnings: Vec::new(),
         };
         s.validate()?;
         Ok(s)
@@ -88,12 +89,6 @@ impl Storage {
                 return Err(MotionError::InvalidArgument {
                     what: format!("table `{}` column {}", self.name, j + 1),
                     message: format!("label `{l}` is empty or contains white space"),
-                });
-            }
-            if self.labels[..j].contains(l) || *l == self.time_label {
-                return Err(MotionError::InvalidArgument {
-                    what: format!("table `{}`", self.name),
-                    message: format!("column label `{l}` appears twice"),
                 });
             }
         }
@@ -140,8 +135,9 @@ impl Storage {
     /// [`MotionError::Io`]; [`MotionError::Syntax`] without `endheader` or column labels;
     /// [`MotionError::ColumnCount`] for a row with fewer or more values than labels;
     /// [`MotionError::BadValue`] for a field that is not a finite number;
-    /// [`MotionError::Header`] when `nRows`/`nColumns` disagree with the data;
-    /// [`MotionError::Time`] when time decreases.
+    /// [`MotionError::Header`] for an invalid `version`, `inDegrees`, `nRows` or `nColumns`
+    /// value (a count that disagrees with the data is a [`Storage::warnings`] entry, as OpenSim
+    /// only warns); [`MotionError::Syntax`] when time decreases.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| MotionError::Io {
@@ -314,7 +310,9 @@ impl Storage {
             row_lines.push(ln);
         }
 
-        // header counts must agree with the data
+        // header counts should agree with the data; OpenSim only warns (some of its own files
+        // say nColumns=40 over 32 columns), so a disagreement is recorded, not fatal
+        let mut warnings = Vec::new();
         for (key, ln) in &header_lines {
             let expected = match key.as_str() {
                 "nRows" | "nr" | "datarows" => time.len(),
@@ -333,12 +331,10 @@ impl Storage {
                 message: format!("`{value}` is not a count"),
             })?;
             if n != expected {
-                return Err(MotionError::Header {
-                    path: path.to_path_buf(),
-                    line: *ln,
-                    key: key.clone(),
-                    message: format!("says {n}, the file has {expected}"),
-                });
+                warnings.push(format!(
+                    "{}:{ln}: header `{key}` says {n}, the file has {expected}",
+                    path.display()
+                ));
             }
         }
         // time must not decrease
@@ -364,13 +360,8 @@ impl Storage {
             time,
             values,
             source: Some(path.to_path_buf()),
+            warnings,
         };
-        if let Some(k) = (0..s.labels.len()).find(|&k| s.labels[..k].contains(&s.labels[k])) {
-            return Err(syntax(
-                label_line,
-                format!("column label `{}` appears twice", s.labels[k]),
-            ));
-        }
         s.header.retain(|(k, _)| k != "name");
         Ok(s)
     }
@@ -408,6 +399,12 @@ impl Storage {
         self.in_degrees = in_degrees;
     }
 
+    /// Problems that OpenSim tolerates and so does the reader, e.g. an `nRows` or `nColumns`
+    /// header that disagrees with the data ("file:line: …").
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
     /// The file this table was read from, if any.
     pub fn source(&self) -> Option<&Path> {
         self.source.as_deref()
@@ -418,7 +415,8 @@ impl Storage {
         &self.time_label
     }
 
-    /// Data column labels, time excluded (`ncol` of them).
+    /// Data column labels, time excluded (`ncol` of them). Labels may repeat (OpenSim's own
+    /// files sometimes do); lookups by label return the first.
     pub fn labels(&self) -> &[String] {
         &self.labels
     }
@@ -467,13 +465,16 @@ impl Storage {
     /// (`knee_angle_r`, Storage files) and the state path (`/jointset/knee_r/knee_angle_r/value`,
     /// TimeSeriesTable files).
     pub fn coordinate_column(&self, coordinate: &str) -> Option<usize> {
-        self.labels.iter().position(|l| l == coordinate).or_else(|| {
-            self.labels.iter().position(|l| {
-                l.strip_suffix("/value")
-                    .and_then(|p| p.rsplit('/').next())
-                    .is_some_and(|n| n == coordinate)
+        self.labels
+            .iter()
+            .position(|l| l == coordinate)
+            .or_else(|| {
+                self.labels.iter().position(|l| {
+                    l.strip_suffix("/value")
+                        .and_then(|p| p.rsplit('/').next())
+                        .is_some_and(|n| n == coordinate)
+                })
             })
-        })
     }
 
     /// Iterator over column `j` (length `nrow`; empty if `j >= ncol`).
@@ -537,6 +538,32 @@ impl Storage {
         }
     }
 
+    /// The rows with `t0 ≤ time ≤ t1`, as a new table (same name, header and labels).
+    pub fn time_window(&self, t0: f64, t1: f64) -> Storage {
+        let start = self.time.partition_point(|&t| t < t0);
+        let end = self.time.partition_point(|&t| t <= t1).max(start);
+        let n = self.labels.len();
+        Storage {
+            time: self.time[start..end].to_vec(),
+            values: self.values[start * n..end * n].to_vec(),
+            ..self.clone_header()
+        }
+    }
+
+    fn clone_header(&self) -> Storage {
+        Storage {
+            name: self.name.clone(),
+            header: self.header.clone(),
+            in_degrees: self.in_degrees,
+            time_label: self.time_label.clone(),
+            labels: self.labels.clone(),
+            time: Vec::new(),
+            values: Vec::new(),
+            source: self.source.clone(),
+            warnings: self.warnings.clone(),
+        }
+    }
+
     /// Replaces time and values (same labels), e.g. after padding or resampling; checks them.
     pub(crate) fn replace_data(&mut self, time: Vec<f64>, values: Vec<f64>) -> Result<()> {
         self.time = time;
@@ -589,11 +616,16 @@ impl Storage {
             self.name.trim()
         };
         // `writeln!` on a String cannot fail
-        let _ = writeln!(s, "{}", name.replace(['\n', '\r'], " "));
+        // the name line must not read back as a key=value entry
+        let _ = writeln!(s, "{}", name.replace(['\n', '\r'], " ").replace('=', "_"));
         let _ = writeln!(s, "version=1");
         let _ = writeln!(s, "nRows={}", self.time.len());
         let _ = writeln!(s, "nColumns={}", ncol + 1);
-        let _ = writeln!(s, "inDegrees={}", if self.in_degrees { "yes" } else { "no" });
+        let _ = writeln!(
+            s,
+            "inDegrees={}",
+            if self.in_degrees { "yes" } else { "no" }
+        );
         for (k, v) in &self.header {
             if RESERVED_KEYS.contains(&k.as_str())
                 || k.is_empty()

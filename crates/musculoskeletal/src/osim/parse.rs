@@ -81,7 +81,10 @@ fn euler_xyz(r: [f64; 3]) -> UnitQuaternion<f64> {
 }
 
 fn iso(translation: [f64; 3], orientation: [f64; 3]) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::from(Vector3::from(translation)), euler_xyz(orientation))
+    Isometry3::from_parts(
+        Translation3::from(Vector3::from(translation)),
+        euler_xyz(orientation),
+    )
 }
 
 fn pose(x: &Isometry3<f64>) -> PoseDescription {
@@ -141,7 +144,9 @@ impl<'a, 'i> Importer<'a, 'i> {
     fn run(mut self, model: Node<'a, 'i>) -> Result<OsimModel> {
         let cx = self.cx;
         let name = name_of(model);
-        let gravity = cx.f64_array::<3>(model, "gravity")?.unwrap_or([0.0, -9.80665, 0.0]);
+        let gravity = cx
+            .f64_array::<3>(model, "gravity")?
+            .unwrap_or([0.0, -9.80665, 0.0]);
         let bodies = set_objects(model, "BodySet");
         let old_layout = child(model, "JointSet").is_none()
             && bodies.iter().any(|b| child(*b, "Joint").is_some());
@@ -202,7 +207,12 @@ impl<'a, 'i> Importer<'a, 'i> {
                 .iter()
                 .find(|b| name_of(**b) == child_body)
                 .copied()
-                .ok_or_else(|| cx.err(*j, format!("child body `{child_body}` is not in the BodySet")))?;
+                .ok_or_else(|| {
+                    cx.err(
+                        *j,
+                        format!("child body `{child_body}` is not in the BodySet"),
+                    )
+                })?;
             if body_desc.contains_key(&child_body) {
                 return Err(cx.err(*j, format!("body `{child_body}` is the child of two joints (closed loops are not supported)")));
             }
@@ -278,14 +288,27 @@ impl<'a, 'i> Importer<'a, 'i> {
         let inertia = match cx.f64_list(b, "inertia")? {
             Some(v) if v.len() == 6 => [v[0], v[1], v[2], v[3], v[4], v[5]],
             Some(v) => {
-                return Err(cx.err(b, format!("<inertia> needs 6 numbers (Ixx Iyy Izz Ixy Ixz Iyz), found {}", v.len())));
+                return Err(cx.err(
+                    b,
+                    format!(
+                        "<inertia> needs 6 numbers (Ixx Iyy Izz Ixy Ixz Iyz), found {}",
+                        v.len()
+                    ),
+                ));
             }
             None => {
                 // 3.x: separate elements
                 let mut i = [0.0; 6];
-                for (k, tag) in ["inertia_xx", "inertia_yy", "inertia_zz", "inertia_xy", "inertia_xz", "inertia_yz"]
-                    .iter()
-                    .enumerate()
+                for (k, tag) in [
+                    "inertia_xx",
+                    "inertia_yy",
+                    "inertia_zz",
+                    "inertia_xy",
+                    "inertia_xz",
+                    "inertia_yz",
+                ]
+                .iter()
+                .enumerate()
                 {
                     i[k] = cx.f64_opt(b, tag)?.unwrap_or(0.0);
                 }
@@ -312,7 +335,10 @@ impl<'a, 'i> Importer<'a, 'i> {
     fn resolve_depth(&mut self, socket: &str, owner: Node, depth: usize) -> Result<Placed> {
         let cx = self.cx;
         if depth > 32 {
-            return Err(cx.err(owner, format!("frame `{socket}`: offset frames form a cycle")));
+            return Err(cx.err(
+                owner,
+                format!("frame `{socket}`: offset frames form a cycle"),
+            ));
         }
         let s = socket.trim();
         let last = s.rsplit('/').next().unwrap_or(s);
@@ -320,10 +346,16 @@ impl<'a, 'i> Importer<'a, 'i> {
         // direct body references
         let body_path = s.strip_prefix("/bodyset/").filter(|r| !r.contains('/'));
         if let Some(b) = body_path.filter(|b| is_body(b)) {
-            return Ok(Placed { body: b.to_string(), body_from_frame: Isometry3::identity() });
+            return Ok(Placed {
+                body: b.to_string(),
+                body_from_frame: Isometry3::identity(),
+            });
         }
         if s == "/ground" || s == GROUND || (!s.contains('/') && is_body(s)) {
-            return Ok(Placed { body: last.to_string(), body_from_frame: Isometry3::identity() });
+            return Ok(Placed {
+                body: last.to_string(),
+                body_from_frame: Isometry3::identity(),
+            });
         }
         // offset frames: exact path, then relative to the owner, then unique name
         let owner_path = component_path(owner);
@@ -348,20 +380,34 @@ impl<'a, 'i> Importer<'a, 'i> {
                 (named.len() == 1).then(|| named[0])
             });
         if let Some(k) = found {
-            let (parent, local, fnode) =
-                (self.frames[k].parent_socket.clone(), self.frames[k].local, self.frames[k].node);
+            let (parent, local, fnode) = (
+                self.frames[k].parent_socket.clone(),
+                self.frames[k].local,
+                self.frames[k].node,
+            );
             let p = self.resolve_depth(&parent, fnode, depth + 1)?;
-            return Ok(Placed { body: p.body, body_from_frame: p.body_from_frame * local });
+            return Ok(Placed {
+                body: p.body,
+                body_from_frame: p.body_from_frame * local,
+            });
         }
         if is_body(last) {
             self.report.warnings.push(format!(
                 "{}: frame `{s}` does not resolve as a path; taken as body `{last}`",
                 cx.element_path(owner)
             ));
-            return Ok(Placed { body: last.to_string(), body_from_frame: Isometry3::identity() });
+            return Ok(Placed {
+                body: last.to_string(),
+                body_from_frame: Isometry3::identity(),
+            });
         }
         Err(MusculoskeletalError::UnknownReference {
-            context: format!("{}:{}: {}", cx.path.display(), cx.line(owner), cx.element_path(owner)),
+            context: format!(
+                "{}:{}: {}",
+                cx.path.display(),
+                cx.line(owner),
+                cx.element_path(owner)
+            ),
             kind: "frame",
             name: s.to_string(),
         })
@@ -389,13 +435,23 @@ impl<'a, 'i> Importer<'a, 'i> {
                     .text(j, "parent_body")
                     .ok_or_else(|| cx.err(j, "missing <parent_body>"))?
                     .to_string();
-                let lp = cx.f64_array::<3>(j, "location_in_parent")?.unwrap_or_default();
-                let op = cx.f64_array::<3>(j, "orientation_in_parent")?.unwrap_or_default();
+                let lp = cx
+                    .f64_array::<3>(j, "location_in_parent")?
+                    .unwrap_or_default();
+                let op = cx
+                    .f64_array::<3>(j, "orientation_in_parent")?
+                    .unwrap_or_default();
                 let l = cx.f64_array::<3>(j, "location")?.unwrap_or_default();
                 let o = cx.f64_array::<3>(j, "orientation")?.unwrap_or_default();
                 (
-                    Placed { body: pb, body_from_frame: iso(lp, op) },
-                    Placed { body: name_of(body), body_from_frame: iso(l, o) },
+                    Placed {
+                        body: pb,
+                        body_from_frame: iso(lp, op),
+                    },
+                    Placed {
+                        body: name_of(body),
+                        body_from_frame: iso(l, o),
+                    },
                 )
             }
             None => {
@@ -410,7 +466,9 @@ impl<'a, 'i> Importer<'a, 'i> {
         };
         let coord_nodes: Vec<Node> = match owner {
             Some(_) => set_objects(j, "CoordinateSet"),
-            None => child(j, "coordinates").map(|c| elements(c).collect()).unwrap_or_default(),
+            None => child(j, "coordinates")
+                .map(|c| elements(c).collect())
+                .unwrap_or_default(),
         };
         let mut names = Vec::new();
         let mut coords = Vec::new();
@@ -422,7 +480,10 @@ impl<'a, 'i> Importer<'a, 'i> {
             let default = cx.f64_opt(*c, "default_value")?.unwrap_or(0.0);
             let range = cx.f64_array::<2>(*c, "range")?.unwrap_or([-1e3, 1e3]);
             if range[0] > range[1] {
-                return Err(cx.err(*c, format!("range [{}, {}] is reversed", range[0], range[1])));
+                return Err(cx.err(
+                    *c,
+                    format!("range [{}, {}] is reversed", range[0], range[1]),
+                ));
             }
             let locked = cx.bool_opt(*c, "locked")?.unwrap_or(false);
             let clamped = cx.bool_opt(*c, "clamped")?.unwrap_or(false);
@@ -436,7 +497,10 @@ impl<'a, 'i> Importer<'a, 'i> {
         }
         let need = |k: usize| -> Result<()> {
             if coords.len() != k {
-                return Err(cx.err(j, format!("{class} needs {k} coordinates, found {}", coords.len())));
+                return Err(cx.err(
+                    j,
+                    format!("{class} needs {k} coordinates, found {}", coords.len()),
+                ));
             }
             Ok(())
         };
@@ -444,7 +508,10 @@ impl<'a, 'i> Importer<'a, 'i> {
             axis: a,
             coordinate: c.map(|k| names[k].clone()),
             function: match c {
-                Some(_) => Function::Linear { slope: 1.0, intercept: 0.0 },
+                Some(_) => Function::Linear {
+                    slope: 1.0,
+                    intercept: 0.0,
+                },
                 None => Function::Constant { value: 0.0 },
             },
         };
@@ -469,14 +536,28 @@ impl<'a, 'i> Importer<'a, 'i> {
                 need(3)?;
                 rotational = vec![true; 3];
                 JointKindDescription::Custom {
-                    axes: vec![axis(x, Some(0)), axis(y, Some(1)), axis(z, Some(2)), axis(x, None), axis(y, None), axis(z, None)],
+                    axes: vec![
+                        axis(x, Some(0)),
+                        axis(y, Some(1)),
+                        axis(z, Some(2)),
+                        axis(x, None),
+                        axis(y, None),
+                        axis(z, None),
+                    ],
                 }
             }
             "UniversalJoint" => {
                 need(2)?;
                 rotational = vec![true; 2];
                 JointKindDescription::Custom {
-                    axes: vec![axis(x, Some(0)), axis(y, Some(1)), axis(z, None), axis(x, None), axis(y, None), axis(z, None)],
+                    axes: vec![
+                        axis(x, Some(0)),
+                        axis(y, Some(1)),
+                        axis(z, None),
+                        axis(x, None),
+                        axis(y, None),
+                        axis(z, None),
+                    ],
                 }
             }
             "FreeJoint" => {
@@ -484,8 +565,12 @@ impl<'a, 'i> Importer<'a, 'i> {
                 rotational = vec![true, true, true, false, false, false];
                 JointKindDescription::Custom {
                     axes: vec![
-                        axis(x, Some(0)), axis(y, Some(1)), axis(z, Some(2)),
-                        axis(x, Some(3)), axis(y, Some(4)), axis(z, Some(5)),
+                        axis(x, Some(0)),
+                        axis(y, Some(1)),
+                        axis(z, Some(2)),
+                        axis(x, Some(3)),
+                        axis(y, Some(4)),
+                        axis(z, Some(5)),
                     ],
                 }
             }
@@ -493,14 +578,28 @@ impl<'a, 'i> Importer<'a, 'i> {
                 need(3)?;
                 rotational[0] = true;
                 JointKindDescription::Custom {
-                    axes: vec![axis(z, Some(0)), axis(x, None), axis(y, None), axis(x, Some(1)), axis(y, Some(2)), axis(z, None)],
+                    axes: vec![
+                        axis(z, Some(0)),
+                        axis(x, None),
+                        axis(y, None),
+                        axis(x, Some(1)),
+                        axis(y, Some(2)),
+                        axis(z, None),
+                    ],
                 }
             }
             "CustomJoint" => {
                 let st = child(j, "SpatialTransform")
                     .ok_or_else(|| cx.err(j, "CustomJoint without <SpatialTransform>"))?;
                 let mut axes: Vec<Option<TransformAxisDescription>> = vec![None; 6];
-                let slot = ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"];
+                let slot = [
+                    "rotation1",
+                    "rotation2",
+                    "rotation3",
+                    "translation1",
+                    "translation2",
+                    "translation3",
+                ];
                 for ta in elements(st).filter(|e| e.tag_name().name() == "TransformAxis") {
                     let tn = name_of(ta);
                     let k = slot
@@ -515,15 +614,20 @@ impl<'a, 'i> Importer<'a, 'i> {
                         .map(|s| s.split_whitespace().collect())
                         .unwrap_or_default();
                     if cnames.len() > 1 {
-                        return Err(cx.err(ta, "a transform axis driven by several coordinates is not supported"));
+                        return Err(cx.err(
+                            ta,
+                            "a transform axis driven by several coordinates is not supported",
+                        ));
                     }
                     let f = self.function_in(ta)?;
                     let (coordinate, function) = match (cnames.first(), f) {
                         (Some(c), Some(f)) => {
-                            let ci = names
-                                .iter()
-                                .position(|n| n == c)
-                                .ok_or_else(|| cx.err(ta, format!("coordinate `{c}` is not a coordinate of this joint")))?;
+                            let ci = names.iter().position(|n| n == c).ok_or_else(|| {
+                                cx.err(
+                                    ta,
+                                    format!("coordinate `{c}` is not a coordinate of this joint"),
+                                )
+                            })?;
                             if k < 3 && !matches!(f, Function::Constant { .. }) {
                                 rotational[ci] = true;
                             }
@@ -532,16 +636,24 @@ impl<'a, 'i> Importer<'a, 'i> {
                         (Some(c), None) => {
                             return Err(cx.err(ta, format!("axis reads `{c}` but has no function")));
                         }
-                        (None, Some(Function::Constant { value })) => (None, Function::Constant { value }),
+                        (None, Some(Function::Constant { value })) => {
+                            (None, Function::Constant { value })
+                        }
                         (None, Some(f)) => {
                             // OpenSim evaluates a function without a coordinate at 0 (scaled
                             // models wrap constant offsets in MultiplierFunction)
-                            let value = skeleton::CompiledFunction::new(&f, &cx.element_path(ta))?.eval(0.0).0;
+                            let value = skeleton::CompiledFunction::new(&f, &cx.element_path(ta))?
+                                .eval(0.0)
+                                .0;
                             (None, Function::Constant { value })
                         }
                         (None, None) => (None, Function::Constant { value: 0.0 }),
                     };
-                    axes[k] = Some(TransformAxisDescription { axis: a, coordinate, function });
+                    axes[k] = Some(TransformAxisDescription {
+                        axis: a,
+                        coordinate,
+                        function,
+                    });
                 }
                 let default_axes = [x, y, z, x, y, z];
                 JointKindDescription::Custom {
@@ -609,7 +721,13 @@ impl<'a, 'i> Importer<'a, 'i> {
                 return Err(self.cx.unsupported(c, "function"));
             }
         }
-        for wrapper in ["function", "coupled_coordinates_function", "x_location", "y_location", "z_location"] {
+        for wrapper in [
+            "function",
+            "coupled_coordinates_function",
+            "x_location",
+            "y_location",
+            "z_location",
+        ] {
             if let Some(w) = child(n, wrapper) {
                 if let Some(f) = self.function_in(w)? {
                     return Ok(Some(f));
@@ -622,24 +740,51 @@ impl<'a, 'i> Importer<'a, 'i> {
     fn function(&mut self, f: Node<'a, 'i>) -> Result<Function> {
         let cx = self.cx;
         let xy = |cx: &Ctx<'a, 'i>| -> Result<(Vec<f64>, Vec<f64>)> {
-            let x = cx.f64_list(f, "x")?.ok_or_else(|| cx.err(f, "missing <x>"))?;
-            let y = cx.f64_list(f, "y")?.ok_or_else(|| cx.err(f, "missing <y>"))?;
+            let x = cx
+                .f64_list(f, "x")?
+                .ok_or_else(|| cx.err(f, "missing <x>"))?;
+            let y = cx
+                .f64_list(f, "y")?
+                .ok_or_else(|| cx.err(f, "missing <y>"))?;
             if x.len() != y.len() || x.len() < 2 {
-                return Err(cx.err(f, format!("needs ≥ 2 points and as many x as y (found {} x, {} y)", x.len(), y.len())));
+                return Err(cx.err(
+                    f,
+                    format!(
+                        "needs ≥ 2 points and as many x as y (found {} x, {} y)",
+                        x.len(),
+                        y.len()
+                    ),
+                ));
             }
             if let Some(w) = x.windows(2).find(|w| w[1] <= w[0]) {
-                return Err(cx.err(f, format!("x values must increase strictly ({} then {})", w[0], w[1])));
+                return Err(cx.err(
+                    f,
+                    format!("x values must increase strictly ({} then {})", w[0], w[1]),
+                ));
             }
             Ok((x, y))
         };
         Ok(match f.tag_name().name() {
-            "Constant" => Function::Constant { value: cx.f64_req(f, "value")? },
+            "Constant" => Function::Constant {
+                value: cx.f64_req(f, "value")?,
+            },
             "LinearFunction" => {
-                let c = cx.f64_list(f, "coefficients")?.unwrap_or_else(|| vec![1.0, 0.0]);
+                let c = cx
+                    .f64_list(f, "coefficients")?
+                    .unwrap_or_else(|| vec![1.0, 0.0]);
                 if c.len() != 2 {
-                    return Err(cx.err(f, format!("LinearFunction needs 2 coefficients (slope, intercept), found {}", c.len())));
+                    return Err(cx.err(
+                        f,
+                        format!(
+                            "LinearFunction needs 2 coefficients (slope, intercept), found {}",
+                            c.len()
+                        ),
+                    ));
                 }
-                Function::Linear { slope: c[0], intercept: c[1] }
+                Function::Linear {
+                    slope: c[0],
+                    intercept: c[1],
+                }
             }
             "SimmSpline" => {
                 let (x, y) = xy(&cx)?;
@@ -655,7 +800,9 @@ impl<'a, 'i> Importer<'a, 'i> {
             }
             "PolynomialFunction" => {
                 // OpenSim lists coefficients from the highest power down
-                let mut c = cx.f64_list(f, "coefficients")?.ok_or_else(|| cx.err(f, "missing <coefficients>"))?;
+                let mut c = cx
+                    .f64_list(f, "coefficients")?
+                    .ok_or_else(|| cx.err(f, "missing <coefficients>"))?;
                 c.reverse();
                 Function::Polynomial { coefficients: c }
             }
@@ -664,7 +811,10 @@ impl<'a, 'i> Importer<'a, 'i> {
                 let inner = self
                     .function_in(f)?
                     .ok_or_else(|| cx.err(f, "MultiplierFunction without an inner function"))?;
-                Function::Multiplier { scale, function: Box::new(inner) }
+                Function::Multiplier {
+                    scale,
+                    function: Box::new(inner),
+                }
             }
             _ => return Err(cx.unsupported(f, "function")),
         })
@@ -673,18 +823,28 @@ impl<'a, 'i> Importer<'a, 'i> {
     fn wrap_object(&mut self, w: Node<'a, 'i>, body: &str) -> Result<WrapObjectDescription> {
         let cx = self.cx;
         let t = cx.f64_array::<3>(w, "translation")?.unwrap_or_default();
-        let r = cx.f64_array::<3>(w, "xyz_body_rotation")?.unwrap_or_default();
+        let r = cx
+            .f64_array::<3>(w, "xyz_body_rotation")?
+            .unwrap_or_default();
         let positive = |v: f64, what: &str| -> Result<f64> {
-            if v > 0.0 { Ok(v) } else { Err(cx.err(w, format!("{what} must be > 0, found {v}"))) }
+            if v > 0.0 {
+                Ok(v)
+            } else {
+                Err(cx.err(w, format!("{what} must be > 0, found {v}")))
+            }
         };
         let shape = match w.tag_name().name() {
-            "WrapSphere" => WrapShape::Sphere { radius: positive(cx.f64_req(w, "radius")?, "radius")? },
+            "WrapSphere" => WrapShape::Sphere {
+                radius: positive(cx.f64_req(w, "radius")?, "radius")?,
+            },
             "WrapCylinder" => WrapShape::Cylinder {
                 radius: positive(cx.f64_req(w, "radius")?, "radius")?,
                 length: cx.f64_opt(w, "length")?.unwrap_or(1.0),
             },
             "WrapEllipsoid" => {
-                let d = cx.f64_array::<3>(w, "dimensions")?.ok_or_else(|| cx.err(w, "missing <dimensions>"))?;
+                let d = cx
+                    .f64_array::<3>(w, "dimensions")?
+                    .ok_or_else(|| cx.err(w, "missing <dimensions>"))?;
                 for v in d {
                     positive(v, "dimension")?;
                 }
@@ -706,7 +866,11 @@ impl<'a, 'i> Importer<'a, 'i> {
                     "z" => 2,
                     _ => return Err(cx.err(w, format!("unknown quadrant `{q}`"))),
                 };
-                if sign == "-" { Quadrant::Negative(a) } else { Quadrant::Positive(a) }
+                if sign == "-" {
+                    Quadrant::Negative(a)
+                } else {
+                    Quadrant::Positive(a)
+                }
             }
         };
         Ok(WrapObjectDescription {
@@ -738,7 +902,13 @@ impl<'a, 'i> Importer<'a, 'i> {
                 .map(|s| s.split_whitespace().collect())
                 .unwrap_or_default();
             if ind.len() != 1 {
-                return Err(cx.err(c, format!("needs exactly one independent coordinate, found {}", ind.len())));
+                return Err(cx.err(
+                    c,
+                    format!(
+                        "needs exactly one independent coordinate, found {}",
+                        ind.len()
+                    ),
+                ));
             }
             let dep = cx
                 .text(c, "dependent_coordinate_name")
@@ -790,7 +960,8 @@ impl<'a, 'i> Importer<'a, 'i> {
                     body,
                     optimal_force: cx.f64_opt(f, "optimal_force")?.unwrap_or(1.0),
                     control_range: [
-                        cx.f64_or_inf(f, "min_control")?.unwrap_or(f64::NEG_INFINITY),
+                        cx.f64_or_inf(f, "min_control")?
+                            .unwrap_or(f64::NEG_INFINITY),
                         cx.f64_or_inf(f, "max_control")?.unwrap_or(f64::INFINITY),
                     ],
                     applies_force: applies,
@@ -828,17 +999,24 @@ impl<'a, 'i> Importer<'a, 'i> {
 
     fn muscle(&mut self, f: Node<'a, 'i>, applies: bool) -> Result<MuscleDescription> {
         use muscle::{
-            ActivationDynamics, CurveFamily, DeGrooteActivation, DeGrooteCurves, FirstOrderActivation,
-            MillardCurves, MuscleParameters, MusculotendonSpec, TendonCompliance, ThelenCurves,
+            ActivationDynamics, CurveFamily, DeGrooteActivation, DeGrooteCurves,
+            FirstOrderActivation, MillardCurves, MuscleParameters, MusculotendonSpec,
+            TendonCompliance, ThelenCurves,
         };
         let cx = self.cx;
         let name = name_of(f);
         let class = f.tag_name().name().to_string();
         let d = MuscleParameters::default();
         let parameters = MuscleParameters {
-            max_isometric_force: cx.f64_opt(f, "max_isometric_force")?.unwrap_or(d.max_isometric_force),
-            optimal_fiber_length: cx.f64_opt(f, "optimal_fiber_length")?.unwrap_or(d.optimal_fiber_length),
-            tendon_slack_length: cx.f64_opt(f, "tendon_slack_length")?.unwrap_or(d.tendon_slack_length),
+            max_isometric_force: cx
+                .f64_opt(f, "max_isometric_force")?
+                .unwrap_or(d.max_isometric_force),
+            optimal_fiber_length: cx
+                .f64_opt(f, "optimal_fiber_length")?
+                .unwrap_or(d.optimal_fiber_length),
+            tendon_slack_length: cx
+                .f64_opt(f, "tendon_slack_length")?
+                .unwrap_or(d.tendon_slack_length),
             pennation_angle_at_optimal: cx
                 .f64_opt(f, "pennation_angle_at_optimal")?
                 .or(cx.f64_opt(f, "pennation_angle")?)
@@ -859,18 +1037,29 @@ impl<'a, 'i> Importer<'a, 'i> {
             })
         };
         let (curves, activation, damping) = match class.as_str() {
-            "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Schutte1993Muscle_Deprecated" | "Delp1990Muscle_Deprecated" => {
+            "Thelen2003Muscle"
+            | "Thelen2003Muscle_Deprecated"
+            | "Schutte1993Muscle_Deprecated"
+            | "Delp1990Muscle_Deprecated" => {
                 if class != "Thelen2003Muscle" {
-                    self.report.warnings.push(format!("muscle `{name}`: deprecated class {class} mapped to Thelen2003 curves"));
+                    self.report.warnings.push(format!(
+                        "muscle `{name}`: deprecated class {class} mapped to Thelen2003 curves"
+                    ));
                 }
                 let t = ThelenCurves::default();
                 let c = ThelenCurves {
                     active_shape: cx.f64_opt(f, "KshapeActive")?.unwrap_or(t.active_shape),
                     passive_shape: cx.f64_opt(f, "KshapePassive")?.unwrap_or(t.passive_shape),
-                    passive_strain_at_one_norm_force: cx.f64_opt(f, "FmaxMuscleStrain")?.unwrap_or(t.passive_strain_at_one_norm_force),
-                    tendon_strain_at_one_norm_force: cx.f64_opt(f, "FmaxTendonStrain")?.unwrap_or(t.tendon_strain_at_one_norm_force),
+                    passive_strain_at_one_norm_force: cx
+                        .f64_opt(f, "FmaxMuscleStrain")?
+                        .unwrap_or(t.passive_strain_at_one_norm_force),
+                    tendon_strain_at_one_norm_force: cx
+                        .f64_opt(f, "FmaxTendonStrain")?
+                        .unwrap_or(t.tendon_strain_at_one_norm_force),
                     velocity_shape: cx.f64_opt(f, "Af")?.unwrap_or(t.velocity_shape),
-                    max_lengthening_force: cx.f64_opt(f, "Flen")?.unwrap_or(t.max_lengthening_force),
+                    max_lengthening_force: cx
+                        .f64_opt(f, "Flen")?
+                        .unwrap_or(t.max_lengthening_force),
                     linear_extrapolation_threshold: cx
                         .f64_opt(f, "fv_linear_extrap_threshold")?
                         .unwrap_or(t.linear_extrapolation_threshold),
@@ -879,17 +1068,25 @@ impl<'a, 'i> Importer<'a, 'i> {
                 (
                     CurveFamily::Thelen(c),
                     first_order(
-                        cx.f64_opt(f, "activation_time_constant")?.unwrap_or(a.activation_time_constant),
-                        cx.f64_opt(f, "deactivation_time_constant")?.unwrap_or(a.deactivation_time_constant),
-                        cx.f64_opt(f, "minimum_activation")?.unwrap_or(a.minimum_activation),
+                        cx.f64_opt(f, "activation_time_constant")?
+                            .unwrap_or(a.activation_time_constant),
+                        cx.f64_opt(f, "deactivation_time_constant")?
+                            .unwrap_or(a.deactivation_time_constant),
+                        cx.f64_opt(f, "minimum_activation")?
+                            .unwrap_or(a.minimum_activation),
                     ),
                     0.0,
                 )
             }
             "Millard2012EquilibriumMuscle" | "Millard2012AccelerationMuscle" => {
-                if ["ActiveForceLengthCurve", "ForceVelocityCurve", "FiberForceLengthCurve", "TendonForceLengthCurve"]
-                    .iter()
-                    .any(|t| child(f, t).is_some())
+                if [
+                    "ActiveForceLengthCurve",
+                    "ForceVelocityCurve",
+                    "FiberForceLengthCurve",
+                    "TendonForceLengthCurve",
+                ]
+                .iter()
+                .any(|t| child(f, t).is_some())
                 {
                     self.report.warnings.push(format!(
                         "muscle `{name}`: Millard curve sub-objects read as OpenSim's default curves"
@@ -910,16 +1107,26 @@ impl<'a, 'i> Importer<'a, 'i> {
                 (
                     CurveFamily::DeGroote(DeGrooteCurves::default()),
                     ActivationDynamics::DeGroote(DeGrooteActivation {
-                        activation_time_constant: cx.f64_opt(f, "activation_time_constant")?.unwrap_or(a.activation_time_constant),
-                        deactivation_time_constant: cx.f64_opt(f, "deactivation_time_constant")?.unwrap_or(a.deactivation_time_constant),
+                        activation_time_constant: cx
+                            .f64_opt(f, "activation_time_constant")?
+                            .unwrap_or(a.activation_time_constant),
+                        deactivation_time_constant: cx
+                            .f64_opt(f, "deactivation_time_constant")?
+                            .unwrap_or(a.deactivation_time_constant),
                         smoothing: a.smoothing,
                     }),
                     cx.f64_opt(f, "fiber_damping")?.unwrap_or(0.0),
                 )
             }
             _ => {
-                self.report.warnings.push(format!("muscle `{name}`: {class} mapped to De Groote curves with a rigid tendon"));
-                (CurveFamily::DeGroote(DeGrooteCurves::default()), ActivationDynamics::default(), 0.0)
+                self.report.warnings.push(format!(
+                    "muscle `{name}`: {class} mapped to De Groote curves with a rigid tendon"
+                ));
+                (
+                    CurveFamily::DeGroote(DeGrooteCurves::default()),
+                    ActivationDynamics::default(),
+                    0.0,
+                )
             }
         };
         let spec = MusculotendonSpec {
@@ -929,17 +1136,23 @@ impl<'a, 'i> Importer<'a, 'i> {
             tendon,
             activation,
             fiber_damping: damping,
-            maximum_pennation_angle: cx.f64_opt(f, "maximum_pennation_angle")?.unwrap_or(0.1_f64.acos()),
+            maximum_pennation_angle: cx
+                .f64_opt(f, "maximum_pennation_angle")?
+                .unwrap_or(0.1_f64.acos()),
         };
         // validate now so errors name the element
         muscle::Musculotendon::from_spec(spec.clone()).map_err(|e| cx.err(f, e.to_string()))?;
-        let gp = child(f, "GeometryPath").ok_or_else(|| cx.err(f, "muscle without <GeometryPath>"))?;
+        let gp =
+            child(f, "GeometryPath").ok_or_else(|| cx.err(f, "muscle without <GeometryPath>"))?;
         let mut points = Vec::new();
         for p in set_objects(gp, "PathPointSet") {
             points.push(self.path_point(p)?);
         }
         if points.len() < 2 {
-            return Err(cx.err(gp, format!("a path needs at least 2 points, found {}", points.len())));
+            return Err(cx.err(
+                gp,
+                format!("a path needs at least 2 points, found {}", points.len()),
+            ));
         }
         let mut wraps = Vec::new();
         for w in set_objects(gp, "PathWrapSet") {
@@ -992,7 +1205,9 @@ impl<'a, 'i> Importer<'a, 'i> {
             "ConditionalPathPoint" => {
                 let coordinate = coordinate_of("coordinate")
                     .ok_or_else(|| cx.err(p, "ConditionalPathPoint without a coordinate"))?;
-                let range = cx.f64_array::<2>(p, "range")?.ok_or_else(|| cx.err(p, "missing <range>"))?;
+                let range = cx
+                    .f64_array::<2>(p, "range")?
+                    .ok_or_else(|| cx.err(p, "missing <range>"))?;
                 PathPointKind::Conditional { coordinate, range }
             }
             "MovingPathPoint" => {
@@ -1005,7 +1220,10 @@ impl<'a, 'i> Importer<'a, 'i> {
                             .ok_or_else(|| cx.err(n, "no function inside"))?;
                         let coordinate = coordinate_of(&format!("{axis}_coordinate"))
                             .ok_or_else(|| cx.err(p, format!("{tag} has no {axis}_coordinate")))?;
-                        components[k] = Some(MovingComponent { coordinate, function });
+                        components[k] = Some(MovingComponent {
+                            coordinate,
+                            function,
+                        });
                     }
                 }
                 PathPointKind::Moving { components }
@@ -1017,9 +1235,16 @@ impl<'a, 'i> Importer<'a, 'i> {
             PathPointKind::Moving { .. } if placed.body_from_frame != Isometry3::identity() => {
                 return Err(cx.err(p, "a MovingPathPoint on an offset frame is not supported"));
             }
-            _ => (placed.body_from_frame * nalgebra::Point3::from(Vector3::from(local))).coords.into(),
+            _ => (placed.body_from_frame * nalgebra::Point3::from(Vector3::from(local)))
+                .coords
+                .into(),
         };
-        Ok(PathPointDescription { name, body: placed.body, location, kind })
+        Ok(PathPointDescription {
+            name,
+            body: placed.body,
+            location,
+            kind,
+        })
     }
 
     fn markers(&mut self, model: Node<'a, 'i>) -> Result<Vec<MarkerDescription>> {
@@ -1035,7 +1260,9 @@ impl<'a, 'i> Importer<'a, 'i> {
             out.push(MarkerDescription {
                 name: name_of(m),
                 body: placed.body,
-                location: (placed.body_from_frame * nalgebra::Point3::from(Vector3::from(local))).coords.into(),
+                location: (placed.body_from_frame * nalgebra::Point3::from(Vector3::from(local)))
+                    .coords
+                    .into(),
                 fixed: cx.bool_opt(m, "fixed")?.unwrap_or(false),
             });
         }
@@ -1072,9 +1299,8 @@ fn component_path(n: Node) -> String {
         let tag = a.tag_name().name();
         match tag {
             "Model" | "OpenSimDocument" => break,
-            "BodySet" | "JointSet" | "ForceSet" | "ConstraintSet" | "MarkerSet" | "ComponentSet" | "ControllerSet" => {
-                parts.push(tag.to_lowercase())
-            }
+            "BodySet" | "JointSet" | "ForceSet" | "ConstraintSet" | "MarkerSet"
+            | "ComponentSet" | "ControllerSet" => parts.push(tag.to_lowercase()),
             "Ground" => parts.push("ground".to_string()),
             _ => {
                 if let Some(name) = a.attribute("name") {
@@ -1109,7 +1335,11 @@ fn validate_references(m: &OsimModel, path: &Path) -> Result<()> {
         if m.coordinates.iter().any(|c| c.name == name) {
             Ok(())
         } else {
-            Err(MusculoskeletalError::UnknownReference { context, kind: "coordinate", name: name.to_string() })
+            Err(MusculoskeletalError::UnknownReference {
+                context,
+                kind: "coordinate",
+                name: name.to_string(),
+            })
         }
     };
     let file = path.display();

@@ -1,0 +1,142 @@
+//! The `sinew` command line: argument parsing, progress bars and one-line errors.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::error::{AppError, Result};
+
+/// Musculoskeletal biomechanics and rigid–flexible multibody dynamics.
+#[derive(Debug, Parser)]
+#[command(name = "sinew", version, about, propagate_version = true)]
+pub struct Cli {
+    /// Do not draw progress bars.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Muscle lengths and moment arms over a motion (OpenSim MuscleAnalysis layout).
+    Analyze {
+        /// The `.osim` model.
+        #[arg(long)]
+        model: PathBuf,
+        /// Coordinates (`.mot` or `.sto`).
+        #[arg(long)]
+        coordinates: PathBuf,
+        /// Output directory (created).
+        #[arg(long, default_value = "analyze")]
+        out: PathBuf,
+    },
+    /// Inverse dynamics over a motion (OpenSim InverseDynamicsTool).
+    Id {
+        /// An OpenSim InverseDynamicsTool setup file, run as is (paths relative to it).
+        #[arg(long, conflicts_with_all = ["model", "coordinates"])]
+        setup: Option<PathBuf>,
+        /// The `.osim` model.
+        #[arg(long, required_unless_present = "setup")]
+        model: Option<PathBuf>,
+        /// Coordinates (`.mot` or `.sto`).
+        #[arg(long, required_unless_present = "setup")]
+        coordinates: Option<PathBuf>,
+        /// External loads (`ExternalLoads` XML).
+        #[arg(long)]
+        external_loads: Option<PathBuf>,
+        /// Low-pass cut-off for the coordinates (Hz); none by default.
+        #[arg(long)]
+        lowpass: Option<f64>,
+        /// First and last time (s) of the frames to solve; default: the whole motion.
+        #[arg(long, num_args = 2, value_names = ["START", "END"])]
+        time_range: Option<Vec<f64>>,
+        /// Output `.sto`.
+        #[arg(long, default_value = "inverse_dynamics.sto")]
+        out: PathBuf,
+    },
+}
+
+/// Runs the program; errors become one line on stderr and exit code 1.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("sinew: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A progress bar on stderr (hidden with `--quiet` or when stderr is not a terminal).
+pub(crate) fn progress(quiet: bool, label: &str) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1000)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>14} [{bar:40}] {percent:>3}% {elapsed_precise}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(label.to_string());
+    bar
+}
+
+fn run(cli: &Cli) -> Result<()> {
+    match &cli.command {
+        Command::Analyze {
+            model,
+            coordinates,
+            out,
+        } => crate::tools::analyze(model, coordinates, out, cli.quiet),
+        Command::Id {
+            setup,
+            model,
+            coordinates,
+            external_loads,
+            lowpass,
+            time_range,
+            out,
+        } => match setup {
+            Some(s) => crate::tools::id_setup(s, cli.quiet),
+            None => {
+                let (Some(m), Some(c)) = (model, coordinates) else {
+                    return Err(AppError::Usage(
+                        "--model and --coordinates are required without --setup".into(),
+                    ));
+                };
+                let range = time_range.as_ref().map(|r| (r[0], r[1]));
+                crate::tools::id(
+                    m,
+                    c,
+                    external_loads.as_deref(),
+                    *lowpass,
+                    range,
+                    out,
+                    cli.quiet,
+                )
+            }
+        },
+    }
+}
+
+/// Prints one summary line on stdout (the CLI's only stdout output besides reports).
+pub(crate) fn say(line: impl AsRef<str>) {
+    println!("{}", line.as_ref());
+}
+
+/// Creates `dir` (and parents), naming it on failure.
+pub(crate) fn ensure_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| AppError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })
+}

@@ -1,0 +1,29 @@
+//! The apps' error type: every variant prints as one line naming the file.
+
+use std::path::PathBuf;
+
+/// An error of a `sinew` command.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// Bad command-line usage.
+    #[error("{0}")]
+    Usage(String),
+    /// A file or directory operation failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A model, motion or setup problem.
+    #[error(transparent)]
+    Model(#[from] musculoskeletal::MusculoskeletalError),
+    /// A motion-file problem.
+    #[error(transparent)]
+    Motion(#[from] musculoskeletal::motion::MotionError),
+}
+
+/// Result alias.
+pub type Result<T, E = AppError> = std::result::Result<T, E>;
