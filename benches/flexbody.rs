@@ -1,4 +1,60 @@
-//! Criterion benches of `flexbody` (filled in with the crate).
+//! flexbody: whole simulations with the generalized-α integrator.
+//! * `flexible_pendulum_10el`: the Exudyn cross-check model
+//!   (`assets/reference/flexbody/flexible_pendulum.model.json`: 10 Timoshenko elements, 33
+//!   coordinates, 2 constraints), h = 5e-4 s, 1 s (2000 steps) — the same model, elements and
+//!   steps as `scripts/reference/flexbody_exudyn_pendulum.py`; `scripts/bench/flexbody_exudyn.py`
+//!   prints the ratio.
+//! * `rigid_pendulum_1s`: one rigid body, h = 1e-3 s, 1000 steps.
 #![allow(missing_docs)]
 
-fn main() {}
+use criterion::{Criterion, criterion_group, criterion_main};
+use flexbody::*;
+use std::hint::black_box;
+
+const PENDULUM: &str = include_str!("../assets/reference/flexbody/flexible_pendulum.model.json");
+
+fn run(model: &Model, h: f64, t_end: f64) -> Solution {
+    let (q, v) = model.initial_state();
+    let s0 = consistent_state(model, &q, &v, 0.0).expect("consistent");
+    let mut settings = GeneralizedAlpha::new(h, 0.9);
+    settings.output_every = 100;
+    simulate(model, &settings, &s0, t_end).expect("simulate")
+}
+
+fn benches(c: &mut Criterion) {
+    let desc: ModelDescription = serde_json::from_str(PENDULUM).expect("fixture");
+    let model = Model::new(desc).expect("model");
+    let mut g = c.benchmark_group("flexbody");
+    g.sample_size(10);
+    g.bench_function("flexible_pendulum_10el", |b| {
+        b.iter(|| black_box(run(&model, 5e-4, 1.0)))
+    });
+    let rigid = Model::new(ModelDescription {
+        bodies: vec![Body::Rigid(RigidBody {
+            name: "rod".into(),
+            mass: 1.0,
+            inertia: 1.0 / 12.0,
+            position: [0.5, 0.0],
+            angle: 0.0,
+            velocity: [0.0, 0.0],
+            angular_velocity: 0.0,
+        })],
+        constraints: vec![Constraint {
+            name: "pin".into(),
+            kind: ConstraintKind::Revolute {
+                a: Marker::ground(0.0, 0.0),
+                b: Marker::local(0, -0.5, 0.0),
+            },
+        }],
+        forces: vec![],
+        gravity: [0.0, -9.81],
+    })
+    .expect("model");
+    g.bench_function("rigid_pendulum_1s", |b| {
+        b.iter(|| black_box(run(&rigid, 1e-3, 1.0)))
+    });
+    g.finish();
+}
+
+criterion_group!(group, benches);
+criterion_main!(group);

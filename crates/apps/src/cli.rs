@@ -60,6 +60,21 @@ pub enum Command {
         #[arg(long, default_value = "inverse_dynamics.sto")]
         out: PathBuf,
     },
+    /// Study A: the extraocular muscles and the eyeball on SO(3) (UPAT eye model).
+    Eye {
+        /// Eye model as `EyeModel` JSON (default: the bundled UPAT v3 description).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "eye")]
+        out: PathBuf,
+    },
+    /// Runs every study on the bundled data and writes `DIR/index.html`.
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "reproduce")]
+        out: PathBuf,
+    },
 }
 
 /// Runs the program; errors become one line on stderr and exit code 1.
@@ -92,6 +107,10 @@ pub(crate) fn progress(quiet: bool, label: &str) -> ProgressBar {
 
 fn run(cli: &Cli) -> Result<()> {
     match &cli.command {
+        Command::Eye { model, out } => {
+            crate::studies::eye(model.clone(), out, cli.quiet).map(|_| ())
+        }
+        Command::Reproduce { out } => crate::studies::reproduce(out, cli.quiet),
         Command::Analyze {
             model,
             coordinates,

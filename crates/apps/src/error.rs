@@ -20,6 +20,12 @@ pub enum AppError {
     /// A model, motion or setup problem.
     #[error(transparent)]
     Model(#[from] musculoskeletal::MusculoskeletalError),
+    /// A study failed.
+    #[error(transparent)]
+    Eye(#[from] crate::eye::EyeError),
+    /// A report could not be written.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// A motion-file problem.
     #[error(transparent)]
     Motion(#[from] musculoskeletal::motion::MotionError),

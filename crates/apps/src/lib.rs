@@ -1,8 +1,17 @@
 //! The `sinew` command-line tools and the three studies, with their reports.
 
+pub mod eye;
+pub mod report;
+
 use std::process::ExitCode;
+
+pub mod cli;
+pub mod error;
+pub mod loads;
+pub mod studies;
+pub mod tools;
 
 /// Entry point of the `sinew` binary: parses the command line and runs the command.
 pub fn main() -> ExitCode {
-    ExitCode::SUCCESS
+    cli::main()
 }

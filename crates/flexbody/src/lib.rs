@@ -1,1 +1,58 @@
-//! Rigid-flexible multibody dynamics: Timoshenko FE bodies, flexible joints, index-3 DAE integration
+//! Rigid–flexible multibody dynamics in absolute coordinates: floating-frame Timoshenko beam
+//! bodies, joints and driving constraints, flexible joints, spring–dampers, tyre contact, and
+//! index-3 generalized-α integration with energy and constraint-drift monitors.
+//!
+//! * [`beam`]: the two-node 3-D Timoshenko element (interdependent interpolation, no shear
+//!   locking), consistent mass, straight-beam meshes, modal analysis.
+//! * [`model`]: serde descriptions — [`RigidBody`], [`FlexibleBody`] (FFRF beam with reference
+//!   conditions, optional modal / Craig–Bampton reduction and geometric stiffening),
+//!   [`Marker`]s on any body point or node, [`Constraint`]s (revolute, fixed, prismatic,
+//!   point-on-line, angle / point / coordinate drivers) and [`Force`]s (point loads, torques,
+//!   spring–dampers, torsional spring–dampers = flexible joints, tyre–road contact).
+//! * [`system`]: the validated [`Model`] and its [`Data`] workspace: M(q), Q(q, q̇, t), C(q, t),
+//!   the analytic C_q, energies, rank check.
+//! * [`integrator`]: [`consistent_state`] and generalized-α [`simulate`] for
+//!   `M q̈ + C_qᵀλ = Q`, `C = 0`; λ of a driver is its actuator force or torque (−λ on the
+//!   driven side).
+//!
+//! The multibody layer is planar (the source paper's mechanisms are planar); the beam
+//! element is 3-D and the planar bodies use its in-plane restriction.
+//!
+//! ```
+//! use flexbody::*;
+//! // a 1 kg rod (length 1 m) pinned at one end, released horizontally
+//! let rod = Body::Rigid(RigidBody {
+//!     name: "rod".into(), mass: 1.0, inertia: 1.0 / 12.0, position: [0.5, 0.0], angle: 0.0,
+//!     velocity: [0.0, 0.0], angular_velocity: 0.0,
+//! });
+//! let pin = Constraint {
+//!     name: "pin".into(),
+//!     kind: ConstraintKind::Revolute { a: Marker::ground(0.0, 0.0), b: Marker::local(0, -0.5, 0.0) },
+//! };
+//! let model = Model::new(ModelDescription {
+//!     bodies: vec![rod], constraints: vec![pin], forces: vec![], gravity: [0.0, -9.81],
+//! }).unwrap();
+//! let (q, v) = model.initial_state();
+//! let start = consistent_state(&model, &q, &v, 0.0).unwrap();
+//! // initial angular acceleration m g d / (J + m d²) = 4.905 / (1/3) = 14.715 rad/s²
+//! assert!((start.qdd[2] + 14.715).abs() < 1e-9);
+//! let sol = simulate(&model, &GeneralizedAlpha::new(1e-3, 0.9), &start, 0.2).unwrap();
+//! let last = sol.samples.last().unwrap();
+//! assert!(last.position_residual < 1e-10);
+//! assert!((last.energy.total() - sol.samples[0].energy.total()).abs() < 1e-5);
+//! ```
+pub mod beam;
+mod error;
+mod flexible;
+pub mod function;
+pub mod integrator;
+pub mod model;
+pub mod system;
+
+pub use error::FlexError;
+pub use function::TimeFunction;
+pub use integrator::{
+    GeneralizedAlpha, Integrator, Sample, Solution, State, Stats, consistent_state, simulate,
+};
+pub use model::*;
+pub use system::{Data, Energy, Model};

@@ -90,9 +90,10 @@ impl Model {
     }
 
     /// Generalized forces τ (OpenSim order) with M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + τ_coord(q, q̇)
-    /// + Σ Jᵀ loads: the forces the actuators must supply. Dependent coordinates, speeds and
-    /// accelerations are set from the couplers first; `ExpressionBasedCoordinateForce`s are
-    /// applied forces (OpenSim's `forces_to_exclude = muscles` keeps them).
+    /// plus Σ Jᵀ·loads: the forces the actuators must supply. Dependent coordinates, speeds
+    /// and accelerations are set from the couplers first; `ExpressionBasedCoordinateForce`s
+    /// are applied forces (OpenSim's `forces_to_exclude = muscles` keeps them). Muscles apply
+    /// no force here (OpenSim's ID setups exclude them).
     ///
     /// # Errors
     /// Wrong sizes or non-finite values (naming the coordinate), a load on an unknown body or

@@ -31,7 +31,7 @@ pub(crate) enum PointKind {
         range: [f64; 2],
     },
     /// Location components as functions of coordinates.
-    Moving([Option<(usize, CompiledFunction)>; 3]),
+    Moving(Box<[Option<(usize, CompiledFunction)>; 3]>),
 }
 
 #[derive(Debug, Clone)]
@@ -249,7 +249,7 @@ impl Model {
                                 ));
                             }
                         }
-                        PointKind::Moving(out)
+                        PointKind::Moving(Box::new(out))
                     }
                 };
                 points.push(PointDef {
@@ -376,6 +376,12 @@ impl Model {
     /// Index of a muscle by name.
     pub fn muscle_index(&self, name: &str) -> Option<usize> {
         self.muscles.iter().position(|m| m.name == name)
+    }
+
+    /// Whether muscle `k` applies force (OpenSim `appliesForce`; disabled muscles still have
+    /// paths).
+    pub fn applies_force(&self, k: usize) -> bool {
+        self.muscles[k].applies_force
     }
 
     /// The Hill model of muscle `k`.

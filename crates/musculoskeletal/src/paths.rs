@@ -110,7 +110,9 @@ impl PathData {
 fn iso(t: &Transform) -> Isometry3<f64> {
     Isometry3::from_parts(
         t.translation.into(),
-        nalgebra::UnitQuaternion::from_matrix(&t.rotation),
+        nalgebra::UnitQuaternion::from_rotation_matrix(
+            &nalgebra::Rotation3::from_matrix_unchecked(t.rotation),
+        ),
     )
 }
 
@@ -171,9 +173,9 @@ impl Model {
         self.moment_arms(data, q)?;
         let mut v = vec![0.0; self.nmuscle()];
         for (m, vm) in v.iter_mut().enumerate() {
-            for k in 0..self.ncoord() {
+            for (k, qd) in qdot.iter().enumerate() {
                 if !self.is_dependent(k) {
-                    *vm -= data.moment_arms[(m, k)] * qdot[k];
+                    *vm -= data.moment_arms[(m, k)] * qd;
                 }
             }
         }
@@ -368,7 +370,7 @@ impl Model {
                     let o = &self.wraps[obj];
                     ClassicObstacle {
                         name: o.name.clone(),
-                        shape: o.classic.0.clone(),
+                        shape: o.classic.0,
                         quadrant: o.classic.1,
                         method,
                         world_from_obstacle: Isometry3::identity(),

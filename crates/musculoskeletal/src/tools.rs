@@ -124,7 +124,7 @@ pub fn analyze(
                     .as_slice()
                     .to_vec();
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                if n % 16 == 0 || n == nt {
+                if n.is_multiple_of(16) || n == nt {
                     progress(n as f64 / nt as f64);
                 }
                 Ok((data.lengths.clone(), r))
@@ -169,6 +169,9 @@ pub fn analyze(
     Ok(out)
 }
 
+/// External loads at time t with the model at coordinates q (world frame).
+pub type LoadsAt<'a> = dyn Fn(f64, &[f64]) -> Result<Vec<AppliedLoad>> + Sync + 'a;
+
 /// Inverse dynamics over a motion, as OpenSim's InverseDynamicsTool: coordinates padded and
 /// low-pass filtered (if `cutoff_hz`), fitted with quintic GCV splines, differentiated, and
 /// evaluated at the motion's frame times within `time_range`; `loads(t, data, q)` gives the
@@ -182,7 +185,7 @@ pub fn inverse_dynamics(
     motion: &Storage,
     cutoff_hz: Option<f64>,
     time_range: Option<(f64, f64)>,
-    loads: &(dyn Fn(f64, &[f64]) -> Result<Vec<AppliedLoad>> + Sync),
+    loads: &LoadsAt<'_>,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Result<Storage> {
     let rot = |l: &str| {
@@ -211,8 +214,8 @@ pub fn inverse_dynamics(
                 )
             },
             |(data, raw, full), &time| {
-                for d in 0..3 {
-                    processed.evaluate_into(d, time, &mut raw[d]);
+                for (d, out) in raw.iter_mut().enumerate() {
+                    processed.evaluate_into(d, time, out);
                 }
                 map.fill(model, &raw[0], &mut full[0]);
                 for d in 1..3 {
@@ -223,7 +226,7 @@ pub fn inverse_dynamics(
                 let applied = loads(time, &full[0])?;
                 let tau = model.inverse_dynamics(data, &full[0], &full[1], &full[2], &applied)?;
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                if n % 16 == 0 || n == nt {
+                if n.is_multiple_of(16) || n == nt {
                     progress(n as f64 / nt as f64);
                 }
                 Ok(tau.to_vec())

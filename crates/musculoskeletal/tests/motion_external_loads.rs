@@ -1,6 +1,7 @@
 //! ExternalLoads XML (3.x/4.x layouts) and their force, point and torque at given times against
 //! OpenSim 4.6's `ExternalForce::get{Force,Point,Torque}AtTime` (fixtures from
 //! `scripts/reference/motion_coordinates.py`).
+#![allow(clippy::print_stderr)]
 
 use std::path::Path;
 

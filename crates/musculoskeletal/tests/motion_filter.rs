@@ -1,5 +1,6 @@
 //! OpenSim's coordinate processing (pad, lowpassIIR, GCV spline) against OpenSim 4.6 output
 //! (fixtures from `scripts/reference/motion_coordinates.py`).
+#![allow(clippy::print_stderr, clippy::needless_range_loop)]
 
 use musculoskeletal::motion::{
     GcvSpline, GcvSplineSet, ProcessedCoordinates, Smoothing, Storage, lowpass_iir, pad_signal,

@@ -53,7 +53,7 @@ fn static_optimization_setups() {
     assert_eq!(s.results_directory, dir.join("ResultsStaticOptimization"));
     assert_eq!(s.output_precision, Some(20));
     assert_eq!(s.initial_time, Some(0.5));
-    assert_eq!(s.final_time, Some(1.9990000000000001));
+    assert_eq!(s.final_time, Some(1.999));
     assert_eq!(
         s.external_loads_file,
         Some(dir.join("foot_floor_loads.xml"))

@@ -315,7 +315,7 @@ impl<'a, 'i> Importer<'a, 'i> {
                 i
             }
         };
-        if !(mass >= 0.0) {
+        if mass.is_nan() || mass < 0.0 {
             return Err(cx.err(b, format!("negative mass {mass}")));
         }
         Ok(BodyDescription {
@@ -728,10 +728,10 @@ impl<'a, 'i> Importer<'a, 'i> {
             "y_location",
             "z_location",
         ] {
-            if let Some(w) = child(n, wrapper) {
-                if let Some(f) = self.function_in(w)? {
-                    return Ok(Some(f));
-                }
+            if let Some(w) = child(n, wrapper)
+                && let Some(f) = self.function_in(w)?
+            {
+                return Ok(Some(f));
             }
         }
         Ok(None)
