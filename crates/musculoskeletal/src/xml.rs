@@ -47,20 +47,7 @@ impl<'a, 'input> Ctx<'a, 'input> {
 
     /// `Model/BodySet/objects/Body[femur_r]/mass`.
     pub fn element_path(&self, node: Node) -> String {
-        let mut parts: Vec<String> = node
-            .ancestors()
-            .filter(|n| n.is_element())
-            .map(|n| match n.attribute("name") {
-                Some(name) => format!("{}[{name}]", n.tag_name().name()),
-                None => n.tag_name().name().to_string(),
-            })
-            .collect();
-        parts.reverse();
-        // drop the OpenSimDocument wrapper
-        if parts.len() > 1 && parts[0] == "OpenSimDocument" {
-            parts.remove(0);
-        }
-        parts.join("/")
+        element_path(node)
     }
 
     pub fn err(&self, node: Node, message: impl Into<String>) -> MusculoskeletalError {
@@ -152,6 +139,25 @@ impl<'a, 'input> Ctx<'a, 'input> {
             other => Err(self.err(c, format!("expected true or false, found `{other}`"))),
         }
     }
+}
+
+/// Element path from the document root with component names in brackets, without the
+/// `OpenSimDocument` wrapper: `Model/BodySet/objects/Body[femur_r]/mass`. Shared by every
+/// reader of OpenSim XML in the crate, so all errors name elements alike.
+pub(crate) fn element_path(node: Node) -> String {
+    let mut parts: Vec<String> = node
+        .ancestors()
+        .filter(|n| n.is_element())
+        .map(|n| match n.attribute("name") {
+            Some(name) => format!("{}[{name}]", n.tag_name().name()),
+            None => n.tag_name().name().to_string(),
+        })
+        .collect();
+    parts.reverse();
+    if parts.len() > 1 && parts[0] == "OpenSimDocument" {
+        parts.remove(0);
+    }
+    parts.join("/")
 }
 
 /// First child element with this tag.

@@ -98,19 +98,7 @@ impl<'a, 'input> Ctx<'a, 'input> {
 
     /// `ExternalLoads/objects/ExternalForce[right_foot]/applied_to_body`.
     pub fn element_path(&self, node: Node) -> String {
-        let mut parts: Vec<String> = node
-            .ancestors()
-            .filter(|n| n.is_element())
-            .map(|n| match n.attribute("name") {
-                Some(name) => format!("{}[{name}]", n.tag_name().name()),
-                None => n.tag_name().name().to_string(),
-            })
-            .collect();
-        parts.reverse();
-        if parts.len() > 1 && parts[0] == "OpenSimDocument" {
-            parts.remove(0);
-        }
-        parts.join("/")
+        crate::xml::element_path(node)
     }
 
     pub fn err(&self, node: Node, message: impl Into<String>) -> MotionError {
