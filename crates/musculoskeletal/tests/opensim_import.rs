@@ -148,3 +148,36 @@ fn fullbody_paths_match_opensim() {
         "lengths {worst_l:e}, moment arms {worst_r:e}"
     );
 }
+
+/// Millard curve parameters as OpenSim resolves them (the UPAT v3 muscles use non-default
+/// curves and leave optional stiffnesses empty): equal to the parameters OpenSim 4.6 reports,
+/// stored in the eye study's fixture (`scripts/reference/eye_model.py`).
+#[test]
+fn millard_curve_parameters_match_opensim() {
+    let m = Model::import(format!(
+        "{ROOT}assets/eye/upat/UPAT_Eye_Model_Passive_Pulleys_v3.osim"
+    ))
+    .unwrap();
+    let fx: Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{ROOT}assets/reference/eye/upat_v3_model.json")).unwrap(),
+    )
+    .unwrap();
+    for mu in fx["muscles"].as_array().unwrap() {
+        let name = mu["name"].as_str().unwrap();
+        let d = m.description().muscle(name).unwrap();
+        let muscle::CurveFamily::Millard(c) = &d.spec.curves else {
+            panic!("{name}: not Millard")
+        };
+        let ours = serde_json::to_value(c.parameters()).unwrap();
+        for (curve, fields) in mu["curves"].as_object().unwrap() {
+            for (k, v) in fields.as_object().unwrap() {
+                let a = ours[curve][k].as_f64().unwrap_or(f64::NAN);
+                let b = v.as_f64().unwrap();
+                assert!(
+                    (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                    "{name} {curve}.{k}: ours {a}, OpenSim {b}"
+                );
+            }
+        }
+    }
+}

@@ -1079,21 +1079,10 @@ impl<'a, 'i> Importer<'a, 'i> {
                 )
             }
             "Millard2012EquilibriumMuscle" | "Millard2012AccelerationMuscle" => {
-                if [
-                    "ActiveForceLengthCurve",
-                    "ForceVelocityCurve",
-                    "FiberForceLengthCurve",
-                    "TendonForceLengthCurve",
-                ]
-                .iter()
-                .any(|t| child(f, t).is_some())
-                {
-                    self.report.warnings.push(format!(
-                        "muscle `{name}`: Millard curve sub-objects read as OpenSim's default curves"
-                    ));
-                }
+                let curves = MillardCurves::new(self.millard_curves(f)?)
+                    .map_err(|e| cx.err(f, format!("Millard curves: {e}")))?;
                 (
-                    CurveFamily::Millard(MillardCurves::default()),
+                    CurveFamily::Millard(curves),
                     first_order(
                         cx.f64_opt(f, "activation_time_constant")?.unwrap_or(0.01),
                         cx.f64_opt(f, "deactivation_time_constant")?.unwrap_or(0.04),
@@ -1182,6 +1171,122 @@ impl<'a, 'i> Importer<'a, 'i> {
             ],
             path: PathDescription { points, wraps },
         })
+    }
+
+    /// The four Millard curve sub-objects; absent properties take OpenSim's defaults, and
+    /// empty optional ones OpenSim's derived values (fibre stiffness 2/(ε₁ − ε₀) at one
+    /// normalised force, 0.2 at low force, curviness 0.75; tendon stiffness 1.375/ε₀, toe-end
+    /// force 2/3, curviness 0.5).
+    fn millard_curves(&mut self, f: Node<'a, 'i>) -> Result<muscle::MillardCurveParameters> {
+        let cx = self.cx;
+        let mut p = muscle::MillardCurveParameters::default();
+        // sets `value` from a non-empty <tag>; false when absent or empty
+        let get = |node: Option<Node<'a, 'i>>, tag: &str, value: &mut f64| -> Result<bool> {
+            let Some(n) = node else { return Ok(false) };
+            match cx.text(n, tag) {
+                Some(t) if !t.is_empty() => {
+                    *value = cx.f64_req(n, tag)?;
+                    Ok(true)
+                }
+                _ => Ok(false),
+            }
+        };
+        let a = child(f, "ActiveForceLengthCurve");
+        let al = &mut p.active_force_length;
+        get(
+            a,
+            "min_norm_active_fiber_length",
+            &mut al.min_norm_active_fiber_length,
+        )?;
+        get(
+            a,
+            "transition_norm_fiber_length",
+            &mut al.transition_norm_fiber_length,
+        )?;
+        get(
+            a,
+            "max_norm_active_fiber_length",
+            &mut al.max_norm_active_fiber_length,
+        )?;
+        get(
+            a,
+            "shallow_ascending_slope",
+            &mut al.shallow_ascending_slope,
+        )?;
+        get(a, "minimum_value", &mut al.minimum_value)?;
+        let v = child(f, "ForceVelocityCurve");
+        let fv = &mut p.force_velocity;
+        get(
+            v,
+            "concentric_slope_at_vmax",
+            &mut fv.concentric_slope_at_vmax,
+        )?;
+        get(
+            v,
+            "concentric_slope_near_vmax",
+            &mut fv.concentric_slope_near_vmax,
+        )?;
+        get(v, "isometric_slope", &mut fv.isometric_slope)?;
+        get(
+            v,
+            "eccentric_slope_at_vmax",
+            &mut fv.eccentric_slope_at_vmax,
+        )?;
+        get(
+            v,
+            "eccentric_slope_near_vmax",
+            &mut fv.eccentric_slope_near_vmax,
+        )?;
+        get(
+            v,
+            "max_eccentric_velocity_force_multiplier",
+            &mut fv.max_eccentric_velocity_force_multiplier,
+        )?;
+        get(v, "concentric_curviness", &mut fv.concentric_curviness)?;
+        get(v, "eccentric_curviness", &mut fv.eccentric_curviness)?;
+        let l = child(f, "FiberForceLengthCurve");
+        let fl = &mut p.fiber_force_length;
+        get(l, "strain_at_zero_force", &mut fl.strain_at_zero_force)?;
+        get(
+            l,
+            "strain_at_one_norm_force",
+            &mut fl.strain_at_one_norm_force,
+        )?;
+        if !get(l, "stiffness_at_low_force", &mut fl.stiffness_at_low_force)? {
+            fl.stiffness_at_low_force = 0.2;
+        }
+        if !get(
+            l,
+            "stiffness_at_one_norm_force",
+            &mut fl.stiffness_at_one_norm_force,
+        )? {
+            fl.stiffness_at_one_norm_force =
+                2.0 / (fl.strain_at_one_norm_force - fl.strain_at_zero_force);
+        }
+        if !get(l, "curviness", &mut fl.curviness)? {
+            fl.curviness = 0.75;
+        }
+        let t = child(f, "TendonForceLengthCurve");
+        let tl = &mut p.tendon_force_length;
+        get(
+            t,
+            "strain_at_one_norm_force",
+            &mut tl.strain_at_one_norm_force,
+        )?;
+        if !get(
+            t,
+            "stiffness_at_one_norm_force",
+            &mut tl.stiffness_at_one_norm_force,
+        )? {
+            tl.stiffness_at_one_norm_force = 1.375 / tl.strain_at_one_norm_force;
+        }
+        if !get(t, "norm_force_at_toe_end", &mut tl.norm_force_at_toe_end)? {
+            tl.norm_force_at_toe_end = 2.0 / 3.0;
+        }
+        if !get(t, "curviness", &mut tl.curviness)? {
+            tl.curviness = 0.5;
+        }
+        Ok(p)
     }
 
     fn path_point(&mut self, p: Node<'a, 'i>) -> Result<PathPointDescription> {
