@@ -360,7 +360,6 @@ impl Model {
         obstacle_grad: &mut Vec<(usize, Vector6<f64>)>,
     ) -> Result<f64> {
         let def = &self.muscles[m];
-        let npts = def.points.len() as i64;
         let cache = &mut data.classic[m];
         if cache.obstacles.len() != def.wraps.len() {
             cache.obstacles = def
@@ -387,16 +386,7 @@ impl Model {
                 data.world_from_body[o.body] * o.body_from_obstacle;
             cache.obstacle_bodies.push(self.mobilized[o.body]);
             // first and last active point within OpenSim's 1-based range
-            let lo = if range[0] < 1 {
-                0
-            } else {
-                (range[0] - 1).min(npts - 1) as usize
-            };
-            let hi = if range[1] < 1 {
-                npts as usize - 1
-            } else {
-                (range[1] - 1).min(npts - 1) as usize
-            };
+            let (lo, hi) = wrap_range(range, def.points.len());
             let first = data.pt_body.iter().position(|&p| p >= lo && p <= hi);
             let last = data.pt_body.iter().rposition(|&p| p >= lo && p <= hi);
             let (first, last) = match (first, last) {
@@ -445,17 +435,7 @@ impl Model {
         range: [i64; 2],
         n: usize,
     ) -> Option<usize> {
-        let npts = def.points.len() as i64;
-        let lo = if range[0] < 1 {
-            0
-        } else {
-            (range[0] - 1).min(npts - 1) as usize
-        };
-        let hi = if range[1] < 1 {
-            npts as usize - 1
-        } else {
-            (range[1] - 1).min(npts - 1) as usize
-        };
+        let (lo, hi) = wrap_range(range, def.points.len());
         // active indices of the range ends
         let first = data.pt_body.iter().position(|&i| i >= lo).unwrap_or(0);
         let last = data.pt_body.iter().rposition(|&i| i <= hi).unwrap_or(n - 1);
@@ -559,6 +539,23 @@ impl Model {
             }
         }
     }
+}
+
+/// OpenSim's 1-based PathWrap `range` (−1 or 0: the path end) as 0-based, inclusive indices
+/// into a path of `npts` points.
+fn wrap_range(range: [i64; 2], npts: usize) -> (usize, usize) {
+    let last = npts as i64 - 1;
+    let lo = if range[0] < 1 {
+        0
+    } else {
+        (range[0] - 1).min(last)
+    };
+    let hi = if range[1] < 1 {
+        last
+    } else {
+        (range[1] - 1).min(last)
+    };
+    (lo as usize, hi as usize)
 }
 
 /// Signed clearance of a point from a surface (obstacle frame): negative inside.

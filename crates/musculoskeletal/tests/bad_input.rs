@@ -1,11 +1,12 @@
 //! Bad `.osim` input gets a typed error naming the file, line and element — never a panic.
 
+mod common;
+use common::ROOT;
+
 use std::path::Path;
 
 use musculoskeletal::osim::import_str;
 use musculoskeletal::{Model, MusculoskeletalError, PathData};
-
-const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../");
 
 fn arm26() -> String {
     std::fs::read_to_string(format!("{ROOT}assets/opensim/arm26/arm26.osim")).unwrap()

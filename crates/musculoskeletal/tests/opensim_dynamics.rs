@@ -1,23 +1,10 @@
 //! Inverse dynamics and lengthening speeds against OpenSim 4.6 (fixtures from
 //! `scripts/reference/musculoskeletal_id.py` and `musculoskeletal_poses.py`).
 
+mod common;
+use common::{ROOT, floats, json};
+
 use musculoskeletal::{DynamicsData, Model, PathData};
-use serde_json::Value;
-
-const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../");
-
-fn json(name: &str) -> Value {
-    let p = format!("{ROOT}assets/reference/musculoskeletal/{name}");
-    serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
 
 /// `InverseDynamicsSolver.solve` at random (q, q̇, q̈), gravity only: both sides are exact
 /// recursive dynamics, so they agree to rounding (1e-9 N·m relative to the 1e3 N scale).

@@ -3,17 +3,11 @@
 //! model's paths match OpenSim.
 #![allow(clippy::print_stderr)]
 
+mod common;
+use common::{ROOT, json};
+
 use musculoskeletal::{Model, PathData};
 use serde_json::Value;
-
-const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../");
-
-fn json(name: &str) -> Value {
-    serde_json::from_str(
-        &std::fs::read_to_string(format!("{ROOT}assets/reference/musculoskeletal/{name}")).unwrap(),
-    )
-    .unwrap()
-}
 
 fn counts(model_file: &str, fixture: &str) {
     let model = Model::import(format!("{ROOT}{model_file}")).unwrap();

@@ -2,14 +2,14 @@
 //! `scripts/reference/musculoskeletal_poses.py`; see `assets/reference/musculoskeletal/README.md`).
 #![allow(clippy::print_stderr)]
 
+mod common;
+use common::{ROOT, json};
+
 use musculoskeletal::{Model, PathData, WrapMode};
 use serde_json::Value;
 
-const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../");
-
 fn fixture(name: &str) -> Value {
-    let p = format!("{ROOT}assets/reference/musculoskeletal/{name}_poses.json");
-    serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap()
+    json(&format!("{name}_poses.json"))
 }
 
 /// Per wrap class: (max |ΔL|, max |Δr|) and where.
