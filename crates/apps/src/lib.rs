@@ -7,7 +7,10 @@ use std::process::ExitCode;
 
 pub mod cli;
 pub mod error;
+pub mod ik;
 pub mod loads;
+pub mod manipulator;
+pub mod so;
 pub mod studies;
 pub mod tools;
 

@@ -17,3 +17,4 @@ pub mod dynamics;
 
 pub use dynamics::{AppliedLoad, DynamicsData};
 pub mod tools;
+pub mod ik;

@@ -1,0 +1,1 @@
+//! Study C: the wheeled-suspension mobile rigid–flexible manipulator (`sinew manipulator`).

@@ -1,0 +1,1 @@
+//! `sinew so`: OpenSim static optimisation from flags or an AnalyzeTool setup file.
