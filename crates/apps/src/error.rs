@@ -26,6 +26,12 @@ pub enum AppError {
     /// A report could not be written.
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),
+    /// A flexible-multibody problem (study C).
+    #[error(transparent)]
+    Flex(#[from] flexbody::FlexError),
+    /// An optimisation failed.
+    #[error(transparent)]
+    Optim(#[from] optim::OptimError),
     /// A motion-file problem.
     #[error(transparent)]
     Motion(#[from] musculoskeletal::motion::MotionError),

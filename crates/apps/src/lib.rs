@@ -10,6 +10,7 @@ pub mod error;
 pub mod ik;
 pub mod loads;
 pub mod manipulator;
+pub mod neuromuscular;
 pub mod so;
 pub mod studies;
 pub mod tools;

@@ -1,0 +1,2 @@
+//! Criterion benches (ik): filled in by its issue.
+fn main() {}

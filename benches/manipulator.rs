@@ -1,0 +1,2 @@
+//! Criterion benches (manipulator): filled in by its issue.
+fn main() {}

@@ -1,0 +1,1 @@
+//! Innervation table: each muscle of a model mapped to its nerve and spinal roots (ventral rami).
