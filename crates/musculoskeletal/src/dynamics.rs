@@ -173,4 +173,38 @@ impl Model {
         }
         Ok(&data.tau)
     }
+
+    /// Generalized forces (OpenSim order, N·m or N) that `loads` apply at coordinates `q`:
+    /// `Jᵀ F` summed over the loads, i.e. what the loads contribute to the equations of motion.
+    /// Computed from the linearity of RNEA in the external forces (the difference of two
+    /// inverse dynamics at rest), so it covers every joint type and coupler the model has.
+    ///
+    /// # Errors
+    /// As [`Model::inverse_dynamics`].
+    pub fn load_generalized_forces(
+        &self,
+        data: &mut DynamicsData,
+        q: &[f64],
+        loads: &[AppliedLoad],
+        out: &mut [f64],
+    ) -> Result<()> {
+        let zero = vec![0.0; self.ncoord()];
+        let free = self.inverse_dynamics(data, q, &zero, &zero, &[])?.to_vec();
+        let loaded = self.inverse_dynamics(data, q, &zero, &zero, loads)?;
+        for ((o, a), b) in out.iter_mut().zip(&free).zip(loaded) {
+            *o = a - b;
+        }
+        Ok(())
+    }
+
+    /// Folds generalized forces `tau` (OpenSim order, one per coordinate) onto the
+    /// independent coordinates of the couplers: τ_i += f′(q_i) τ_d, as the moment arms are
+    /// folded ([`Model::moment_arms`]), so that `Σ r F = τ` holds on independent coordinates
+    /// of a coupled model. Dependent entries are left as they were.
+    pub fn fold_onto_independent(&self, q: &[f64], tau: &mut [f64]) {
+        for c in self.couplers.iter().rev() {
+            let d1 = c.f.eval(q[c.independent]).1;
+            tau[c.independent] += d1 * tau[c.dependent];
+        }
+    }
 }

@@ -66,6 +66,9 @@ pub enum MusculoskeletalError {
         /// The name referred to.
         name: String,
     },
+    /// An optimisation problem failed (infeasible, not converged, bad data).
+    #[error(transparent)]
+    Optim(#[from] optim::OptimError),
     /// An input vector has the wrong size or a non-finite entry.
     #[error("{what}: {message}")]
     InvalidInput {

@@ -18,3 +18,4 @@ pub mod dynamics;
 pub use dynamics::{AppliedLoad, DynamicsData};
 pub mod tools;
 pub mod ik;
+pub mod static_optimization;

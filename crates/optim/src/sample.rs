@@ -162,6 +162,7 @@ pub fn static_opt_instance(
         active_force: w.f_max,
         passive_force: w.extra,
         generalized_forces: tau,
+        reserve_arms: None,
     };
     (model, frame)
 }

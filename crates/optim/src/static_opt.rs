@@ -188,6 +188,12 @@ pub struct StaticOptFrame {
     pub passive_force: Vec<f64>,
     /// Required generalized forces τ (N·m or N), e.g. from inverse dynamics, length `ndof`.
     pub generalized_forces: Vec<f64>,
+    /// Generalized force per unit reserve force, `ndof × reserves.len()`, for reserves that
+    /// act on several DOFs at once (OpenSim's `PointActuator` and `TorqueActuator`: column k
+    /// is `Jᵀ d` of actuator k at this frame's pose). `None`: reserve k acts on its `dof`
+    /// only, with unit arm.
+    #[serde(default)]
+    pub reserve_arms: Option<SparseMatrix>,
 }
 
 impl StaticOptFrame {
@@ -208,7 +214,25 @@ impl StaticOptFrame {
         )?;
         check_nonneg("active_force", &self.active_force, false)?;
         check_finite("passive_force", &self.passive_force)?;
+        if let Some(arms) = &self.reserve_arms {
+            arms.validate("reserve_arms", model.ndof, model.reserves.len())?;
+        }
         check_finite("generalized_forces", &self.generalized_forces)
+    }
+
+    /// The generalized forces `reserve_forces` (one per reserve, N or N·m) produce, added to
+    /// `tau` (length `ndof`).
+    fn add_reserve_torques(&self, model: &StaticOptModel, reserve_forces: &[f64], tau: &mut [f64]) {
+        for (k, (r, f)) in model.reserves.iter().zip(reserve_forces).enumerate() {
+            match &self.reserve_arms {
+                Some(arms) => {
+                    for (j, a) in arms.column(k) {
+                        tau[j] += a * f;
+                    }
+                }
+                None => tau[r.dof] += f,
+            }
+        }
     }
 }
 
@@ -269,7 +293,14 @@ pub fn build_static_optimization(
         }
     }
     for (k, res) in model.reserves.iter().enumerate() {
-        pb.add_entry(first + res.dof, nm + k, res.optimal_force)?;
+        match &frame.reserve_arms {
+            Some(arms) => {
+                for (j, a) in arms.column(k) {
+                    pb.add_entry(first + j, nm + k, a * res.optimal_force)?;
+                }
+            }
+            None => pb.add_entry(first + res.dof, nm + k, res.optimal_force)?,
+        }
     }
     // bounds
     for m in 0..nm {
@@ -335,9 +366,7 @@ pub fn static_optimization_with(
         .collect();
     let mut tau = vec![0.0; model.ndof];
     frame.moment_arms.mul_vec(&muscle_forces, &mut tau);
-    for (r, f) in model.reserves.iter().zip(&reserve_forces) {
-        tau[r.dof] += f;
-    }
+    frame.add_reserve_torques(model, &reserve_forces, &mut tau);
     let max_torque_error = tau
         .iter()
         .zip(&frame.generalized_forces)
@@ -380,6 +409,7 @@ pub fn static_optimization_with(
 ///     active_force: vec![1000.0, 1000.0],
 ///     passive_force: vec![0.0, 0.0],
 ///     generalized_forces: vec![10.0],
+///     reserve_arms: None,
 /// };
 /// let r = static_optimization(&model, &frame, &SolverSettings::default())?;
 /// assert!((r.activations[0] - 500.0 / 2900.0).abs() < 1e-8);
@@ -421,6 +451,7 @@ mod tests {
             active_force: vec![1000.0, 1000.0],
             passive_force: vec![0.0, 0.0],
             generalized_forces: vec![tau],
+            reserve_arms: None,
         };
         (model, frame)
     }

@@ -19,6 +19,7 @@ fn empty_problems() {
         active_force: vec![],
         passive_force: vec![],
         generalized_forces: vec![1.0, 0.0],
+        reserve_arms: None,
     };
     let e = static_optimization(&model, &frame, &s);
     assert!(!matches!(e, Ok(ref r) if r.max_torque_error < 0.5), "{e:?}");

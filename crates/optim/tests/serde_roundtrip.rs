@@ -47,6 +47,7 @@ fn non_finite_values_in_errors_roundtrip() {
             active_force: vec![1.0],
             passive_force: vec![0.0],
             generalized_forces: vec![f64::NEG_INFINITY],
+            reserve_arms: None,
         },
         &SolverSettings::default(),
     )

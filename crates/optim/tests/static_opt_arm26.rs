@@ -63,6 +63,7 @@ fn arm26_matches_opensim_and_slsqp() {
             active_force: floats(&fr["active_force"]),
             passive_force: vec![0.0; 6],
             generalized_forces: floats(&fr["tau"]),
+            reserve_arms: None,
         };
         let r = static_optimization(&model, &frame, &SolverSettings::default()).unwrap();
         let rt = static_optimization(&model, &frame, &tight).unwrap();

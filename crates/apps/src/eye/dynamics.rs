@@ -87,6 +87,7 @@ impl DynamicsWorkspace {
             active_force: vec![0.0; 6],
             passive_force: vec![0.0; 6],
             generalized_forces: vec![0.0; 3],
+            reserve_arms: None,
         };
         Ok(Self {
             paths: PathData::new(plant),

@@ -17,7 +17,7 @@ mod parse;
 use serde::{Deserialize, Serialize};
 use skeleton::{Function, ModelDescription, PoseDescription};
 
-pub use parse::{import, import_str};
+pub use parse::{import, import_str, read_force_set};
 
 /// A model read from an `.osim` file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -245,6 +245,16 @@ pub struct ActuatorDescription {
     pub control_range: [f64; 2],
     /// `appliesForce`.
     pub applies_force: bool,
+    /// PointActuator: `point` (m) and `point_is_global` (else in the body frame).
+    #[serde(default)]
+    pub point: Option<([f64; 3], bool)>,
+    /// PointActuator: `direction` and `force_is_global`; TorqueActuator: `axis` and
+    /// `torque_is_global` (else in the first body's frame). Normalised when applied.
+    #[serde(default)]
+    pub direction: Option<([f64; 3], bool)>,
+    /// TorqueActuator: `bodyB`, which receives the opposite torque.
+    #[serde(default)]
+    pub body_b: Option<String>,
 }
 
 /// `ExpressionBasedCoordinateForce`: generalized force `expression(q, qdot)` on a coordinate.

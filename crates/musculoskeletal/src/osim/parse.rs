@@ -120,6 +120,104 @@ const ACTUATORS: &[&str] = &[
     "PointToPointActuator",
 ];
 
+/// The last segment of a component path (`/bodyset/pelvis` → `pelvis`).
+fn last_segment(path: &str) -> String {
+    path.rsplit('/').next().unwrap_or(path).to_string()
+}
+
+/// A non-muscle actuator element (`CoordinateActuator`, `PointActuator`, `TorqueActuator`, …)
+/// with OpenSim's property defaults.
+fn actuator(cx: Ctx, f: Node, applies: bool) -> Result<ActuatorDescription> {
+    let class = f.tag_name().name();
+    let text = |tag: &str| {
+        cx.text(f, tag)
+            .or_else(|| cx.text(f, &format!("socket_{tag}")))
+            .or_else(|| cx.text(f, &format!("{tag}_connectee_name")))
+            .filter(|s| !s.is_empty())
+    };
+    let flag = |tag: &str, default: bool| cx.bool_opt(f, tag).map(|v| v.unwrap_or(default));
+    let (point, direction) = match class {
+        "PointActuator" => (
+            Some((
+                cx.f64_array::<3>(f, "point")?.unwrap_or([0.0; 3]),
+                flag("point_is_global", false)?,
+            )),
+            Some((
+                cx.f64_array::<3>(f, "direction")?.unwrap_or([1.0, 0.0, 0.0]),
+                flag("force_is_global", false)?,
+            )),
+        ),
+        "TorqueActuator" => (
+            None,
+            Some((
+                cx.f64_array::<3>(f, "axis")?.unwrap_or([0.0, 0.0, 1.0]),
+                flag("torque_is_global", true)?,
+            )),
+        ),
+        _ => (None, None),
+    };
+    if let Some((d, _)) = direction
+        && d.iter().all(|v| *v == 0.0)
+    {
+        return Err(cx.err(f, format!("{class} `{}` has a zero direction", name_of(f))));
+    }
+    Ok(ActuatorDescription {
+        name: name_of(f),
+        class: class.to_string(),
+        coordinate: cx.text(f, "coordinate").map(str::to_string),
+        body: text("body").or_else(|| text("bodyA")).map(last_segment),
+        optimal_force: cx.f64_opt(f, "optimal_force")?.unwrap_or(1.0),
+        control_range: [
+            cx.f64_or_inf(f, "min_control")?
+                .unwrap_or(f64::NEG_INFINITY),
+            cx.f64_or_inf(f, "max_control")?.unwrap_or(f64::INFINITY),
+        ],
+        applies_force: applies,
+        point,
+        direction,
+        body_b: text("bodyB").map(last_segment),
+    })
+}
+
+/// Whether a force element applies its force (`appliesForce`, or 3.x `isDisabled`).
+fn applies_force(cx: Ctx, f: Node) -> Result<bool> {
+    Ok(cx.bool_opt(f, "appliesForce")?.unwrap_or(true)
+        && !cx.bool_opt(f, "isDisabled")?.unwrap_or(false))
+}
+
+/// Reads the actuators of a standalone `ForceSet` file (the `force_set_files` of OpenSim tool
+/// setups, e.g. reserve and residual actuators). Muscles and other force classes in the file
+/// are not read: they are returned by class and name so the caller can report them.
+///
+/// # Errors
+/// Unreadable file, malformed XML, no `<ForceSet>`, a malformed number or a zero direction
+/// (naming the element).
+pub fn read_force_set(path: impl AsRef<Path>) -> Result<(Vec<ActuatorDescription>, Vec<String>)> {
+    let path = path.as_ref();
+    let text = xml::read(path)?;
+    let doc = xml::parse(path, &text)?;
+    let cx = Ctx { path, doc: &doc };
+    let root = doc.root_element();
+    let set = if root.tag_name().name() == "ForceSet" {
+        root
+    } else {
+        child(root, "ForceSet").ok_or_else(|| cx.err(root, "no <ForceSet> element"))?
+    };
+    let mut actuators = Vec::new();
+    let mut other = Vec::new();
+    if let Some(objects) = child(set, "objects") {
+        for f in elements(objects) {
+            let class = f.tag_name().name();
+            if ACTUATORS.contains(&class) {
+                actuators.push(actuator(cx, f, applies_force(cx, f)?)?);
+            } else {
+                other.push(format!("{class} `{}`", name_of(f)));
+            }
+        }
+    }
+    Ok((actuators, other))
+}
+
 impl<'a, 'i> Importer<'a, 'i> {
     fn new(cx: Ctx<'a, 'i>, version: u32) -> Self {
         Importer {
@@ -943,29 +1041,11 @@ impl<'a, 'i> Importer<'a, 'i> {
         let (mut muscles, mut actuators, mut cforces) = (Vec::new(), Vec::new(), Vec::new());
         for f in set_objects(model, "ForceSet") {
             let class = f.tag_name().name();
-            let applies = cx.bool_opt(f, "appliesForce")?.unwrap_or(true)
-                && !cx.bool_opt(f, "isDisabled")?.unwrap_or(false);
+            let applies = applies_force(cx, f)?;
             if MUSCLES.contains(&class) {
                 muscles.push(self.muscle(f, applies)?);
             } else if ACTUATORS.contains(&class) {
-                let coordinate = cx.text(f, "coordinate").map(str::to_string);
-                let body = self
-                    .socket(f, "body")
-                    .or_else(|| cx.text(f, "bodyA").map(str::to_string))
-                    .map(|b| b.rsplit('/').next().unwrap_or(&b).to_string());
-                actuators.push(ActuatorDescription {
-                    name: name_of(f),
-                    class: class.to_string(),
-                    coordinate,
-                    body,
-                    optimal_force: cx.f64_opt(f, "optimal_force")?.unwrap_or(1.0),
-                    control_range: [
-                        cx.f64_or_inf(f, "min_control")?
-                            .unwrap_or(f64::NEG_INFINITY),
-                        cx.f64_or_inf(f, "max_control")?.unwrap_or(f64::INFINITY),
-                    ],
-                    applies_force: applies,
-                });
+                actuators.push(actuator(cx, f, applies)?);
             } else if class == "ExpressionBasedCoordinateForce" {
                 let coordinate = cx
                     .text(f, "coordinate")
