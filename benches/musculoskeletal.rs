@@ -4,6 +4,10 @@
 //! Inputs: the bundled `cyclistFullBodyMuscle.osim` (80 bodies, 171 coordinates, 520 muscles,
 //! OpenSim-classic wrapping, the default) at its default pose and at pose 1 of the OpenSim
 //! fixture; gait2392 (92 muscles, 23 coordinates) at its default pose.
+//!
+//! Static optimisation (issue 13): the whole gait2392 subject01_walk1 example (151 frames,
+//! 92 muscles + 6 residuals, measured ground forces; OpenSim's setup) from the parsed model,
+//! motion and loads: spline fitting of coordinates and speeds plus every frame's QP.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use musculoskeletal::{Model, PathData, WrapMode};
@@ -36,5 +40,46 @@ fn paths(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paths);
+fn static_optimization(c: &mut Criterion) {
+    use musculoskeletal::motion::Storage;
+    use musculoskeletal::static_optimization::{StaticOptimizationOptions, static_optimization};
+    let dir = format!("{ROOT}assets/opensim/gait2392/so/");
+    let model = Model::import(format!("{dir}subject01_simbody_adjusted.osim")).unwrap();
+    let motion = Storage::from_file(format!("{dir}subject01_walk1_Kinematics.sto")).unwrap();
+    let mut actuators = model.description().actuators.clone();
+    let (reserves, _) = musculoskeletal::osim::read_force_set(format!(
+        "{dir}gait2392_SO_weak_Residual_Actuators.xml"
+    ))
+    .unwrap();
+    actuators.extend(reserves);
+    let loads = apps::loads::LoadSource::new(
+        &model,
+        Some(std::path::Path::new(&format!("{dir}foot_floor_loads.xml"))),
+    )
+    .unwrap();
+    let options = StaticOptimizationOptions {
+        time_range: Some((0.5, 1.999)),
+        step_interval: 10,
+        ..StaticOptimizationOptions::default()
+    };
+    let mut g = c.benchmark_group("static_optimization");
+    g.sample_size(10);
+    g.bench_function("gait2392/subject01_walk1/151_frames", |b| {
+        b.iter(|| {
+            static_optimization(
+                &model,
+                &actuators,
+                &motion,
+                &|t, q| loads.at(&model, t, q),
+                &options,
+                &|_| {},
+            )
+            .unwrap()
+            .max_torque_error
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, paths, static_optimization);
 criterion_main!(benches);

@@ -60,6 +60,46 @@ pub enum Command {
         #[arg(long, default_value = "inverse_dynamics.sto")]
         out: PathBuf,
     },
+    /// Static optimisation over a motion (OpenSim AnalyzeTool + StaticOptimization).
+    So {
+        /// An OpenSim AnalyzeTool setup with a StaticOptimization analysis, run as is (paths
+        /// relative to it).
+        #[arg(long, conflicts_with_all = ["model", "coordinates"])]
+        setup: Option<PathBuf>,
+        /// The `.osim` model.
+        #[arg(long, required_unless_present = "setup")]
+        model: Option<PathBuf>,
+        /// Coordinates (`.mot` or `.sto`).
+        #[arg(long, required_unless_present = "setup")]
+        coordinates: Option<PathBuf>,
+        /// External loads (`ExternalLoads` XML).
+        #[arg(long)]
+        external_loads: Option<PathBuf>,
+        /// `ForceSet` file(s) of reserve/residual actuators, appended to the model's.
+        #[arg(long)]
+        actuators: Vec<PathBuf>,
+        /// Low-pass cut-off for the coordinates (Hz); none by default.
+        #[arg(long)]
+        lowpass: Option<f64>,
+        /// Activation exponent p of Σ aᵖ.
+        #[arg(long, default_value_t = 2.0)]
+        exponent: f64,
+        /// First and last time (s) of the frames; default: the whole motion.
+        #[arg(long, num_args = 2, value_names = ["START", "END"])]
+        time_range: Option<Vec<f64>>,
+        /// Solve every N-th row of the motion (OpenSim's step_interval).
+        #[arg(long, default_value_t = 1)]
+        step_interval: usize,
+        /// Output directory; default: `so`, or the setup's `results_directory`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Prefix of the output files; default: the setup's name, or the model file's stem.
+        #[arg(long)]
+        name: Option<String>,
+        /// What to do with a frame that cannot be solved.
+        #[arg(long, value_enum, default_value_t = OnBadFrame::Fail)]
+        on_bad_frame: OnBadFrame,
+    },
     /// Study A: the extraocular muscles and the eyeball on SO(3) (UPAT eye model).
     Eye {
         /// Eye model as `EyeModel` JSON (default: the bundled UPAT v3 description).
@@ -75,6 +115,24 @@ pub enum Command {
         #[arg(long, default_value = "reproduce")]
         out: PathBuf,
     },
+}
+
+/// What a tool does with a frame it cannot solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnBadFrame {
+    /// Stop with an error naming the frame; nothing is written.
+    Fail,
+    /// Leave the frame out and list it.
+    Skip,
+}
+
+impl From<OnBadFrame> for musculoskeletal::static_optimization::BadFrame {
+    fn from(b: OnBadFrame) -> Self {
+        match b {
+            OnBadFrame::Fail => Self::Fail,
+            OnBadFrame::Skip => Self::Skip,
+        }
+    }
 }
 
 /// Runs the program; errors become one line on stderr and exit code 1.
@@ -111,6 +169,60 @@ fn run(cli: &Cli) -> Result<()> {
             crate::studies::eye(model.clone(), out, cli.quiet).map(|_| ())
         }
         Command::Reproduce { out } => crate::studies::reproduce(out, cli.quiet),
+        Command::So {
+            setup,
+            model,
+            coordinates,
+            external_loads,
+            actuators,
+            lowpass,
+            exponent,
+            time_range,
+            step_interval,
+            out,
+            name,
+            on_bad_frame,
+        } => {
+            let inputs = match setup {
+                Some(s) => {
+                    let mut inputs = crate::so::SoInputs::from_setup(s, (*on_bad_frame).into())?;
+                    if let Some(o) = out {
+                        inputs.out = o.clone();
+                    }
+                    if let Some(n) = name {
+                        inputs.name = n.clone();
+                    }
+                    inputs
+                }
+                None => {
+                    let (Some(m), Some(c)) = (model, coordinates) else {
+                        return Err(AppError::Usage(
+                            "--model and --coordinates are required without --setup".into(),
+                        ));
+                    };
+                    let default_name = m
+                        .file_stem()
+                        .map_or_else(|| "sinew".into(), |s| s.to_string_lossy().into_owned());
+                    crate::so::SoInputs {
+                        model: m.clone(),
+                        coordinates: c.clone(),
+                        external_loads: external_loads.clone(),
+                        actuators: actuators.clone(),
+                        out: out.clone().unwrap_or_else(|| PathBuf::from("so")),
+                        name: name.clone().unwrap_or(default_name),
+                        options: musculoskeletal::static_optimization::StaticOptimizationOptions {
+                            activation_exponent: *exponent,
+                            lowpass_cutoff: lowpass.filter(|c| *c > 0.0),
+                            time_range: time_range.as_ref().map(|r| (r[0], r[1])),
+                            step_interval: *step_interval,
+                            on_bad_frame: (*on_bad_frame).into(),
+                            ..Default::default()
+                        },
+                    }
+                }
+            };
+            crate::so::so(&inputs, cli.quiet).map(|_| ())
+        }
         Command::Analyze {
             model,
             coordinates,

@@ -16,6 +16,6 @@ pub use paths::{PathData, WrapMode};
 pub mod dynamics;
 
 pub use dynamics::{AppliedLoad, DynamicsData};
-pub mod tools;
 pub mod ik;
 pub mod static_optimization;
+pub mod tools;

@@ -227,7 +227,11 @@ impl Actuator {
                 AppliedLoad {
                     body: *b,
                     force: if *dg { *d } else { x.rotation * d },
-                    point: if *pg { *p } else { x.rotation * p + x.translation },
+                    point: if *pg {
+                        *p
+                    } else {
+                        x.rotation * p + x.translation
+                    },
                     torque: Vector3::zeros(),
                 }
             }
@@ -325,7 +329,9 @@ pub fn static_optimization(
     // 3. the rows OpenSim records
     let time = table.time();
     let first = table.find_index(time[0].max(range.0));
-    let last = table.find_index(time[time.len() - 1].min(range.1)).max(first);
+    let last = table
+        .find_index(time[time.len() - 1].min(range.1))
+        .max(first);
     let step = options.step_interval.max(1);
     let rows: Vec<usize> = (first..=last)
         .filter(|&i| i == first || i == last || i.is_multiple_of(step))
@@ -352,7 +358,7 @@ pub fn static_optimization(
     // 4. every frame
     let done = AtomicUsize::new(0);
     let nt = rows.len();
-    let solved: Vec<std::result::Result<(Vec<f64>, Vec<f64>, f64), SkippedFrame>> = rows
+    let solved: Vec<std::result::Result<Solved, SkippedFrame>> = rows
         .par_iter()
         .map_init(
             || Work {
@@ -447,6 +453,9 @@ pub fn static_optimization(
     })
 }
 
+/// One solved frame: activations and controls, forces, largest torque error.
+type Solved = (Vec<f64>, Vec<f64>, f64);
+
 /// Everything one frame needs besides the workspace.
 struct FrameInput<'a> {
     map: &'a CoordinateMap,
@@ -462,12 +471,8 @@ struct FrameInput<'a> {
     options: &'a StaticOptimizationOptions,
 }
 
-/// Solves one frame: (activations and controls, forces, max torque error).
-fn solve_frame(
-    model: &Model,
-    f: &FrameInput<'_>,
-    w: &mut Work,
-) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+/// Solves one frame.
+fn solve_frame(model: &Model, f: &FrameInput<'_>, w: &mut Work) -> Result<Solved> {
     let ncol = f.speeds.len();
     f.map.fill(model, f.row, &mut w.q);
     model.enforce_couplers(&mut w.q);
@@ -512,12 +517,14 @@ fn solve_frame(
                     message: e.to_string(),
                 })?
                 .gain
+                // shortening faster than v_max: f_V < 0 in Thelen's extrapolation; the muscle
+                // can produce no force there
+                .max(0.0)
         } else {
             unit.parameters().max_isometric_force
         });
     }
-    let moment_arms =
-        SparseMatrix::from_triplets(f.equations.len(), f.muscles.len(), &triplets)?;
+    let moment_arms = SparseMatrix::from_triplets(f.equations.len(), f.muscles.len(), &triplets)?;
 
     // other actuators: generalized force per unit force, folded onto the equations
     let mut arms = Vec::new();

@@ -522,6 +522,31 @@ mod tests {
     }
 
     #[test]
+    fn reserve_arms_act_on_several_dofs() {
+        // one muscle on DOF 0 and a residual whose unit force acts on both DOFs with arms
+        // (1, 2) and optimal force 10: τ₁ = 10 needs u = 0.5 exactly (only the residual
+        // reaches DOF 1), then DOF 0 needs 50 a + 10·0.5·1 = 5 → a = 0
+        let mut model = StaticOptModel::new(2, 1);
+        model.min_activation[0] = 0.0;
+        model.reserves.push(Reserve::new(0, 10.0));
+        let frame = StaticOptFrame {
+            moment_arms: SparseMatrix::from_dense_row_major(2, 1, &[0.05, 0.0]).unwrap(),
+            active_force: vec![1000.0],
+            passive_force: vec![0.0],
+            generalized_forces: vec![5.0, 10.0],
+            reserve_arms: Some(SparseMatrix::from_dense_row_major(2, 1, &[1.0, 2.0]).unwrap()),
+        };
+        let r = static_optimization(&model, &frame, &SolverSettings::default()).unwrap();
+        assert!((r.reserve_controls[0] - 0.5).abs() < 1e-8, "{r:?}");
+        assert!(r.activations[0].abs() < 1e-7, "{r:?}");
+        assert!(r.max_torque_error < 1e-7);
+        // arms of the wrong shape are rejected
+        let mut bad = frame.clone();
+        bad.reserve_arms = Some(SparseMatrix::from_dense_row_major(1, 1, &[1.0]).unwrap());
+        assert!(static_optimization(&model, &bad, &SolverSettings::default()).is_err());
+    }
+
+    #[test]
     fn bad_input_names_row() {
         let (model, mut frame) = one_dof(1.0);
         frame.active_force[1] = -5.0;

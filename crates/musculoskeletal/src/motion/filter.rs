@@ -354,13 +354,11 @@ pub(crate) fn cubic_splines(
 ) -> Result<Vec<super::gcv_spline::GcvSpline>> {
     let what = format!("table `{}`", table.name());
     let basis = GcvBasis::new(3, table.time(), &what)?;
-    let mut y = vec![0.0; table.nrow()];
+    use rayon::prelude::*;
     columns
-        .iter()
+        .par_iter()
         .map(|&j| {
-            for (yi, v) in y.iter_mut().zip(table.column(j)) {
-                *yi = v;
-            }
+            let y: Vec<f64> = table.column(j).collect();
             basis.fit(
                 &y,
                 Smoothing::ErrorVariance(0.0),

@@ -270,7 +270,13 @@ impl GcvBasis {
         }
         band_decompose(&mut w.bwe, m, n);
         band_solve(&w.bwe, y, &mut w.c, m, n);
-        w.stat[3] = band_trace_inverse(&self.we, &mut w.bwe, m, n) * dp;
+        // with a zero error variance (OpenSim's setting) the criterion is the residual alone:
+        // the trace changes nothing the fit returns, so it is skipped
+        w.stat[3] = if mode == 3 && val == 0.0 {
+            f64::NAN
+        } else {
+            band_trace_inverse(&self.we, &mut w.bwe, m, n) * dp
+        };
         let trn = w.stat[3] / n as f64;
         // residual mean square
         let mut esn = 0.0;
@@ -288,7 +294,11 @@ impl GcvBasis {
         w.stat[1] = w.stat[6] / trn;
         w.stat[2] = esn;
         if mode == 3 {
-            w.stat[5] = esn - val * (trn * 2.0 - 1.0);
+            w.stat[5] = if val == 0.0 {
+                esn
+            } else {
+                esn - val * (trn * 2.0 - 1.0)
+            };
             w.stat[5]
         } else {
             w.stat[5] = w.stat[6] - esn;
@@ -752,18 +762,22 @@ impl GcvSplineSet {
     pub fn fit(degree: usize, storage: &super::Storage) -> Result<Self> {
         let what = format!("table `{}`", storage.name());
         let basis = GcvBasis::new(degree, storage.time(), &what)?;
-        let mut splines = Vec::with_capacity(storage.ncol());
-        let mut y = vec![0.0; storage.nrow()];
-        for (j, label) in storage.labels().iter().enumerate() {
-            for (yi, v) in y.iter_mut().zip(storage.column(j)) {
-                *yi = v;
-            }
-            splines.push(basis.fit(
-                &y,
-                Smoothing::ErrorVariance(0.0),
-                &format!("{what} column `{label}`"),
-            )?);
-        }
+        // columns are independent: fit them in parallel (the smoothing search evaluates the
+        // criterion 30–90 times per column)
+        use rayon::prelude::*;
+        let splines = storage
+            .labels()
+            .par_iter()
+            .enumerate()
+            .map(|(j, label)| {
+                let y: Vec<f64> = storage.column(j).collect();
+                basis.fit(
+                    &y,
+                    Smoothing::ErrorVariance(0.0),
+                    &format!("{what} column `{label}`"),
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
         Ok(GcvSplineSet {
             labels: storage.labels().to_vec(),
             splines,

@@ -143,7 +143,8 @@ fn actuator(cx: Ctx, f: Node, applies: bool) -> Result<ActuatorDescription> {
                 flag("point_is_global", false)?,
             )),
             Some((
-                cx.f64_array::<3>(f, "direction")?.unwrap_or([1.0, 0.0, 0.0]),
+                cx.f64_array::<3>(f, "direction")?
+                    .unwrap_or([1.0, 0.0, 0.0]),
                 flag("force_is_global", false)?,
             )),
         ),
@@ -177,6 +178,16 @@ fn actuator(cx: Ctx, f: Node, applies: bool) -> Result<ActuatorDescription> {
         direction,
         body_b: text("bodyB").map(last_segment),
     })
+}
+
+/// OpenSim's default `min_control` of a muscle class: Thelen and Millard muscles set it to
+/// their `minimum_activation` default, 0.01; other muscles keep `Muscle`'s 0.
+fn default_min_control(class: &str) -> f64 {
+    if class.starts_with("Thelen2003Muscle") || class.starts_with("Millard2012") {
+        0.01
+    } else {
+        0.0
+    }
 }
 
 /// Whether a force element applies its force (`appliesForce`, or 3.x `isDisabled`).
@@ -1240,15 +1251,15 @@ impl<'a, 'i> Importer<'a, 'i> {
                 range,
             });
         }
+        let min_control = cx
+            .f64_or_inf(f, "min_control")?
+            .unwrap_or(default_min_control(&class));
         Ok(MuscleDescription {
             name,
             class,
             applies_force: applies,
             spec,
-            control_range: [
-                cx.f64_or_inf(f, "min_control")?.unwrap_or(0.0),
-                cx.f64_or_inf(f, "max_control")?.unwrap_or(1.0),
-            ],
+            control_range: [min_control, cx.f64_or_inf(f, "max_control")?.unwrap_or(1.0)],
             path: PathDescription { points, wraps },
         })
     }
