@@ -32,6 +32,9 @@ pub enum AppError {
     /// An optimisation failed.
     #[error(transparent)]
     Optim(#[from] optim::OptimError),
+    /// An innervation table problem (study B).
+    #[error(transparent)]
+    Innervation(#[from] crate::neuromuscular::innervation::InnervationError),
     /// A motion-file problem.
     #[error(transparent)]
     Motion(#[from] musculoskeletal::motion::MotionError),
