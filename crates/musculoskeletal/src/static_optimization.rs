@@ -41,17 +41,7 @@ use crate::osim::ActuatorDescription;
 use crate::paths::PathData;
 use crate::tools::{CoordinateMap, LoadsAt};
 
-/// What to do with a frame that cannot be solved (infeasible, a muscle shorter than its
-/// tendon, a failed path).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BadFrame {
-    /// Stop with an error naming the frame.
-    #[default]
-    Fail,
-    /// Leave the frame out of the output and report it in [`StaticOptimization::skipped`].
-    Skip,
-}
+pub use crate::tools::BadFrame;
 
 /// Options of [`static_optimization`], with OpenSim's defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

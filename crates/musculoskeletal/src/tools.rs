@@ -11,6 +11,40 @@ use crate::model::Model;
 use crate::motion::{ProcessedCoordinates, Storage};
 use crate::paths::PathData;
 
+/// What a tool does with a frame it cannot solve (IK: a coordinate left undetermined because
+/// its markers are missing in that frame, nothing observed, no convergence; static
+/// optimisation: an infeasible frame, a muscle shorter than its tendon, a path failure).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BadFrame {
+    /// Stop with an error naming the file, the frame, its time and the cause.
+    #[default]
+    Fail,
+    /// Leave the frame out of the output and list it (IK warm-starts the next frame from the
+    /// last solved one).
+    Skip,
+}
+
+impl std::str::FromStr for BadFrame {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "fail" => Ok(BadFrame::Fail),
+            "skip" => Ok(BadFrame::Skip),
+            _ => Err(format!("`{s}`: expected `skip` or `fail`")),
+        }
+    }
+}
+
+impl std::fmt::Display for BadFrame {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            BadFrame::Fail => "fail",
+            BadFrame::Skip => "skip",
+        })
+    }
+}
+
 /// Which motion column feeds each model coordinate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoordinateMap {
