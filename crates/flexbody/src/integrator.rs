@@ -238,6 +238,30 @@ pub fn consistent_state(
     })
 }
 
+/// Constrained dynamics at a state: solves `[M C_qᵀ; C_q 0][q̈; λ] = [Q; γ]` at (q, v, t)
+/// and returns (q̈, λ). For a fully driven system (no free degree of freedom) this is the
+/// inverse dynamics: −λ of each driver is the force or torque it must apply.
+///
+/// # Errors
+/// [`FlexError::DimensionMismatch`] for wrong lengths, [`FlexError::SingularMatrix`] when
+/// the augmented matrix is singular (redundant constraints or a singular configuration).
+pub fn constrained_accelerations(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    t: f64,
+) -> Result<(DVector<f64>, DVector<f64>), FlexError> {
+    if q.len() != model.nq || v.len() != model.nq {
+        return Err(FlexError::DimensionMismatch {
+            what: "constrained_accelerations q or v",
+            got: q.len().min(v.len()),
+            expected: model.nq,
+        });
+    }
+    consistent_accelerations(model, data, q, v, t)
+}
+
 /// Solves `[M C_qᵀ; C_q 0][q̈; λ] = [Q; γ]` at (q, v, t).
 fn consistent_accelerations(
     model: &Model,
@@ -270,8 +294,10 @@ fn consistent_accelerations(
     Ok((rhs.rows(0, n).into_owned(), rhs.rows(n, nc).into_owned()))
 }
 
-/// γ = −(C_q q̇)_q q̇ − 2 C_qt q̇ − C_tt, from central differences of C_q q̇ + C_t along
-/// (q̇, 1) in (q, t).
+/// γ = −(C_q q̇)_q q̇ − C_tt: the convective part from central differences of C_q q̇ along
+/// q̇ (at fixed t), C_tt analytic (C_qt = 0 for every constraint kind). Keeping the time
+/// derivative analytic matters where a prescribed function's jerk jumps (the start and end
+/// of a table), which a difference in t would smear.
 fn constraint_gamma(
     model: &Model,
     data: &mut Data,
@@ -283,10 +309,11 @@ fn constraint_gamma(
     let mut cdot = |s: f64| {
         let qs = q + v * s;
         model.constraint_jacobian(qs.as_slice(), data);
-        model.constraints(qs.as_slice(), t + s, data);
-        &data.jacobian * v + &data.constraints_t
+        &data.jacobian * v
     };
-    -(cdot(eps) - cdot(-eps)) / (2.0 * eps)
+    let convective = (cdot(eps) - cdot(-eps)) / (2.0 * eps);
+    model.constraints(q.as_slice(), t, data);
+    -convective - &data.constraints_tt
 }
 
 /// Reusable generalized-α stepper (workspace sized once).

@@ -11,6 +11,9 @@
 //!   spring–dampers, torsional spring–dampers = flexible joints, tyre–road contact).
 //! * [`system`]: the validated [`Model`] and its [`Data`] workspace: M(q), Q(q, q̇, t), C(q, t),
 //!   the analytic C_q, energies, rank check.
+//! * [`statics`]: [`static_equilibrium`] (preloaded starts, static deflections).
+//! * [`function`]: prescribed functions of time, including quintic [`TimeFunction::Hermite`]
+//!   tables for joint trajectories from inverse kinematics.
 //! * [`integrator`]: [`consistent_state`] and generalized-α [`simulate`] for
 //!   `M q̈ + C_qᵀλ = Q`, `C = 0`; λ of a driver is its actuator force or torque (−λ on the
 //!   driven side).
@@ -47,12 +50,15 @@ mod flexible;
 pub mod function;
 pub mod integrator;
 pub mod model;
+pub mod statics;
 pub mod system;
 
 pub use error::FlexError;
 pub use function::TimeFunction;
 pub use integrator::{
-    GeneralizedAlpha, Integrator, Sample, Solution, State, Stats, consistent_state, simulate,
+    GeneralizedAlpha, Integrator, Sample, Solution, State, Stats, consistent_state,
+    constrained_accelerations, simulate,
 };
 pub use model::*;
+pub use statics::{Equilibrium, static_equilibrium};
 pub use system::{Data, Energy, Model};

@@ -69,6 +69,8 @@ pub struct Data {
     pub jacobian: DMatrix<f64>,
     /// Partial time derivative C_t, length nc.
     pub constraints_t: DVector<f64>,
+    /// Second partial time derivative C_tt, length nc (the drivers' −f″(t)).
+    pub constraints_tt: DVector<f64>,
     pub(crate) work: Vec<f64>,
 }
 
@@ -81,6 +83,7 @@ impl Data {
             constraints: DVector::zeros(model.nc),
             jacobian: DMatrix::zeros(model.nc, model.nq),
             constraints_t: DVector::zeros(model.nc),
+            constraints_tt: DVector::zeros(model.nc),
             work: vec![0.0; model.max_work],
         }
     }
@@ -141,6 +144,12 @@ impl Model {
             model.constraint_row.push(row);
             row += equations(&c.kind);
             let check = |m: &Marker| model.check_marker(&c.name, m);
+            if let ConstraintKind::AngleDriver { function, .. }
+            | ConstraintKind::PointDriver { function, .. }
+            | ConstraintKind::CoordinateDriver { function, .. } = &c.kind
+            {
+                function.validate(&c.name)?;
+            }
             match &c.kind {
                 ConstraintKind::Revolute { a, b }
                 | ConstraintKind::Fixed { a, b, .. }
@@ -283,6 +292,20 @@ impl Model {
     pub fn body_coordinates(&self, index: usize) -> std::ops::Range<usize> {
         let b = &self.bodies[index];
         b.offset..b.offset + b.ndof
+    }
+
+    /// Index of the constraint named `name` (the first one with that name).
+    pub fn constraint_index(&self, name: &str) -> Option<usize> {
+        self.description
+            .constraints
+            .iter()
+            .position(|c| c.name == name)
+    }
+
+    /// Equation rows (into C and λ) of constraint `index` (panics if out of range).
+    pub fn constraint_rows(&self, index: usize) -> std::ops::Range<usize> {
+        let r = self.constraint_row[index];
+        r..r + equations(&self.description.constraints[index].kind)
     }
 
     /// Name of the constraint that owns equation `row`, and the equation within it.
@@ -479,11 +502,15 @@ impl Model {
         }
     }
 
-    /// Fills `data.constraints` with C(q, t) and `data.constraints_t` with ∂C/∂t.
+    /// Fills `data.constraints` with C(q, t), `data.constraints_t` with ∂C/∂t and
+    /// `data.constraints_tt` with ∂²C/∂t² (C_t does not depend on q for any constraint
+    /// kind, so C_qt = 0).
     pub fn constraints(&self, q: &[f64], t: f64, data: &mut Data) {
         let c = data.constraints.as_mut_slice();
         let ct = data.constraints_t.as_mut_slice();
+        let ctt = data.constraints_tt.as_mut_slice();
         ct.fill(0.0);
+        ctt.fill(0.0);
         for (con, &row) in self
             .description
             .constraints
@@ -516,9 +543,10 @@ impl Model {
                 ConstraintKind::AngleDriver { a, b, function } => {
                     let (_, aa) = self.marker_pose(q, a);
                     let (_, ab) = self.marker_pose(q, b);
-                    let (f, df, _) = function.eval(t);
+                    let (f, df, ddf) = function.eval(t);
                     c[row] = ab - aa - f;
                     ct[row] = -df;
+                    ctt[row] = -ddf;
                 }
                 ConstraintKind::PointDriver {
                     marker,
@@ -526,18 +554,20 @@ impl Model {
                     function,
                 } => {
                     let (r, _) = self.marker_pose(q, marker);
-                    let (f, df, _) = function.eval(t);
+                    let (f, df, ddf) = function.eval(t);
                     c[row] = Vector2::from(*direction).normalize().dot(&r) - f;
                     ct[row] = -df;
+                    ctt[row] = -ddf;
                 }
                 ConstraintKind::CoordinateDriver {
                     body,
                     coordinate,
                     function,
                 } => {
-                    let (f, df, _) = function.eval(t);
+                    let (f, df, ddf) = function.eval(t);
                     c[row] = q[self.bodies[*body].offset + coordinate] - f;
                     ct[row] = -df;
+                    ctt[row] = -ddf;
                 }
             }
         }
