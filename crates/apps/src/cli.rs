@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::error::{AppError, Result};
+use musculoskeletal::tools::BadFrame;
 
 /// Musculoskeletal biomechanics and rigid–flexible multibody dynamics.
 #[derive(Debug, Parser)]
@@ -96,9 +97,43 @@ pub enum Command {
         /// Prefix of the output files; default: the setup's name, or the model file's stem.
         #[arg(long)]
         name: Option<String>,
-        /// What to do with a frame that cannot be solved.
-        #[arg(long, value_enum, default_value_t = OnBadFrame::Fail)]
-        on_bad_frame: OnBadFrame,
+        /// What to do with a frame that cannot be solved: `fail` or `skip`.
+        #[arg(long, default_value = "fail")]
+        on_bad_frame: BadFrame,
+    },
+    /// Marker inverse kinematics (OpenSim InverseKinematicsTool).
+    Ik {
+        /// An OpenSim IK setup: alone, run as is; with --model/--markers, its tasks, accuracy,
+        /// time range and coordinate file apply.
+        #[arg(long)]
+        setup: Option<PathBuf>,
+        /// The `.osim` model.
+        #[arg(long, required_unless_present = "setup")]
+        model: Option<PathBuf>,
+        /// Marker trajectories (`.trc`).
+        #[arg(long, required_unless_present = "setup")]
+        markers: Option<PathBuf>,
+        /// Output coordinates (`.mot`, degrees).
+        #[arg(long, default_value = "ik.mot")]
+        out: PathBuf,
+        /// Also write OpenSim's marker-error table here.
+        #[arg(long)]
+        marker_errors: Option<PathBuf>,
+        /// First and last time (s) of the frames; default: the whole trial.
+        #[arg(long, num_args = 2, value_names = ["START", "END"])]
+        time_range: Option<Vec<f64>>,
+        /// What to do with a frame that cannot be solved: `fail` or `skip`.
+        #[arg(long, default_value = "fail")]
+        on_bad_frame: BadFrame,
+    },
+    /// Study C: the wheeled-suspension mobile rigid–flexible manipulator, four configurations.
+    Manipulator {
+        /// Configuration TOML file(s); default: the four bundled ones (SFLM, SFLJM, PRM, PFLJM).
+        #[arg(long)]
+        config: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "manipulator")]
+        out: PathBuf,
     },
     /// Study A: the extraocular muscles and the eyeball on SO(3) (UPAT eye model).
     Eye {
@@ -115,24 +150,6 @@ pub enum Command {
         #[arg(long, default_value = "reproduce")]
         out: PathBuf,
     },
-}
-
-/// What a tool does with a frame it cannot solve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum OnBadFrame {
-    /// Stop with an error naming the frame; nothing is written.
-    Fail,
-    /// Leave the frame out and list it.
-    Skip,
-}
-
-impl From<OnBadFrame> for musculoskeletal::static_optimization::BadFrame {
-    fn from(b: OnBadFrame) -> Self {
-        match b {
-            OnBadFrame::Fail => Self::Fail,
-            OnBadFrame::Skip => Self::Skip,
-        }
-    }
 }
 
 /// Runs the program; errors become one line on stderr and exit code 1.
@@ -185,7 +202,7 @@ fn run(cli: &Cli) -> Result<()> {
         } => {
             let inputs = match setup {
                 Some(s) => {
-                    let mut inputs = crate::so::SoInputs::from_setup(s, (*on_bad_frame).into())?;
+                    let mut inputs = crate::so::SoInputs::from_setup(s, *on_bad_frame)?;
                     if let Some(o) = out {
                         inputs.out = o.clone();
                     }
@@ -215,13 +232,42 @@ fn run(cli: &Cli) -> Result<()> {
                             lowpass_cutoff: lowpass.filter(|c| *c > 0.0),
                             time_range: time_range.as_ref().map(|r| (r[0], r[1])),
                             step_interval: *step_interval,
-                            on_bad_frame: (*on_bad_frame).into(),
+                            on_bad_frame: *on_bad_frame,
                             ..Default::default()
                         },
                     }
                 }
             };
             crate::so::so(&inputs, cli.quiet).map(|_| ())
+        }
+        Command::Ik {
+            setup,
+            model,
+            markers,
+            out,
+            marker_errors,
+            time_range,
+            on_bad_frame,
+        } => match (model, markers, setup) {
+            (Some(m), Some(k), s) => crate::ik::ik_with(
+                &crate::ik::IkArgs {
+                    model: m,
+                    markers: k,
+                    setup: s.as_deref(),
+                    out,
+                    time_range: time_range.as_ref().map(|r| (r[0], r[1])),
+                    marker_errors: marker_errors.as_deref(),
+                    on_bad_frame: *on_bad_frame,
+                },
+                cli.quiet,
+            ),
+            (None, None, Some(s)) => crate::ik::ik_setup(s, *on_bad_frame, cli.quiet),
+            _ => Err(AppError::Usage(
+                "--model and --markers go together (or --setup alone)".into(),
+            )),
+        },
+        Command::Manipulator { config, out } => {
+            crate::manipulator::run(config, out, cli.quiet).map(|_| ())
         }
         Command::Analyze {
             model,

@@ -60,14 +60,18 @@ pub fn reproduce(out: &Path, quiet: bool) -> Result<()> {
     ensure_dir(out)?;
     let eye_dir = out.join("eye");
     let results = eye(None, &eye_dir, quiet)?;
+    let manipulator_dir = out.join("manipulator");
+    let study_c = crate::manipulator::run(&[], &manipulator_dir, quiet)?;
     let mut intro = HtmlSection::default();
     intro.paragraph(
-        "Sinew reproduction report. Study A (extraocular muscles on SO(3), UPAT eye model) runs \
-         on the bundled data; studies B (whole-body neuromuscular network) and C (mobile \
-         rigid–flexible manipulator) are not implemented yet and have no section.",
+        "Sinew reproduction report. Study A (extraocular muscles on SO(3), UPAT eye model) and \
+         study C (mobile rigid–flexible manipulator, four configurations) run on the bundled \
+         data; study B (whole-body neuromuscular network) is not implemented yet and has no \
+         section.",
     );
     let eye = crate::eye::report_section(&results)?.with_prefix("eye/");
-    let page = html_page("Sinew: reproduced studies", &[intro, eye]);
+    let manipulator = crate::manipulator::report_section(&study_c)?.with_prefix("manipulator/");
+    let page = html_page("Sinew: reproduced studies", &[intro, eye, manipulator]);
     let index = out.join("index.html");
     write_file(&index, page)?;
     say(format!("reproduce: report in {}", index.display()));
