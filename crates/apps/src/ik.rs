@@ -155,8 +155,23 @@ fn run(mut job: Job, quiet: bool) -> Result<()> {
         .as_deref()
         .map(Storage::from_file)
         .transpose()?;
+    // without a setup: every model marker the trial has, weight 1 (OpenSim's GUI default)
     let tasks = job.tasks.take().unwrap_or_else(|| {
-        IkTaskSet::uniform(model.description().markers.iter().map(|m| m.name.as_str()))
+        let (seen, unseen): (Vec<&str>, Vec<&str>) = model
+            .description()
+            .markers
+            .iter()
+            .map(|m| m.name.as_str())
+            .partition(|n| trc.marker_index(n).is_some());
+        if !unseen.is_empty() {
+            say(format!(
+                "ik: {} model markers are not in {} and are not tracked: {}",
+                unseen.len(),
+                job.markers.display(),
+                unseen.join(", ")
+            ));
+        }
+        IkTaskSet::uniform(seen)
     });
     let problem = IkProblem::new(&model, &trc, &tasks, coordinates.as_ref())?;
     let bar = progress(quiet, "inverse kin.");

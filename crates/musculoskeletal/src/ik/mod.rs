@@ -48,5 +48,4 @@ pub use solver::{
     FrameErrors, IkData, IkOptions, IkProblem, IkSolution, MissingMarker, SkippedFrame, solve,
 };
 
-
 pub use crate::tools::BadFrame;
