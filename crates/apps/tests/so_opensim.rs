@@ -92,6 +92,19 @@ fn gait2392_setup_and_flags_match_opensim() {
         assert!(rms <= 1.0, "{name}: force RMS {rms} N at {m}");
     }
 
+    // the two OpenSim runs differ by IPOPT's tolerance: measured 0.00068 / 0.31 N, so the
+    // 0.005 / 1 N aim is wider than the peer's own scatter (the note quotes this figure)
+    let (m, rms, _) = worst_rms(&v46("activation"), &shipped("activation"));
+    assert!(
+        rms <= 0.001,
+        "OpenSim 4.6 vs shipped: activation RMS {rms} at {m}"
+    );
+    let (m, rms, _) = worst_rms(&v46("force"), &shipped("force"));
+    assert!(
+        rms <= 0.4,
+        "OpenSim 4.6 vs shipped: force RMS {rms} N at {m}"
+    );
+
     // the same inputs given as flags give the same numbers
     let so_dir = asset("opensim/gait2392/so");
     let flags = SoInputs {
@@ -150,6 +163,24 @@ fn arm26_matches_opensim46_and_the_exact_optimum() {
         worst_os = worst_os.max((sq / frames.len() as f64).sqrt());
     }
     assert!(worst_os <= 0.005, "RMS vs OpenSim 4.6: {worst_os}");
+    // the shipped arm26 reference comes from an older OpenSim: it differs from OpenSim 4.6 by
+    // 0.048 RMS (BIClong), which is why this test compares with the 4.6 fixture
+    let shipped = Storage::from_file(asset(
+        "opensim/arm26/reference/arm26_StaticOptimization_activation.sto",
+    ))
+    .unwrap();
+    let mut v46_vs_shipped = 0.0_f64;
+    for m in 0..nm {
+        let col = shipped.column_index(&r.activation.labels()[m]).unwrap();
+        let s: Vec<f64> = shipped.column(col).collect();
+        let sq: f64 = frames
+            .iter()
+            .zip(&s)
+            .map(|(fr, x)| (fr["activations"][m].as_f64().unwrap() - x).powi(2))
+            .sum();
+        v46_vs_shipped = v46_vs_shipped.max((sq / frames.len() as f64).sqrt());
+    }
+    assert!(v46_vs_shipped > 0.04, "{v46_vs_shipped}");
     // SLSQP (ftol 1e-15) on OpenSim's own per-frame matrices: the same QP, solved exactly
     assert!(worst_exact <= 1e-5, "vs the exact optimum: {worst_exact}");
     let _ = std::fs::remove_dir_all(&out);

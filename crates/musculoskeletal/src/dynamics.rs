@@ -31,6 +31,11 @@ pub struct DynamicsData {
     a: DVector<f64>,
     full: [Vec<f64>; 3],
     fext: Vec<Force>,
+    /// Zero speeds/accelerations, and the rest forces τ(q, 0, 0) at `rest_q`, for
+    /// [`Model::load_generalized_forces`] (recomputed only when q changes).
+    zero: Vec<f64>,
+    rest_q: Vec<f64>,
+    rest: Vec<f64>,
     /// Generalized forces (N·m or N) in OpenSim coordinate order, from the last call.
     pub tau: Vec<f64>,
 }
@@ -50,6 +55,9 @@ impl DynamicsData {
                 vec![0.0; model.ncoord()],
             ],
             fext: vec![Force::zero(); model.skeleton.nbody() + 1],
+            zero: vec![0.0; model.ncoord()],
+            rest_q: vec![f64::NAN; model.ncoord()],
+            rest: vec![0.0; model.ncoord()],
             tau: vec![0.0; model.ncoord()],
         }
     }
@@ -188,13 +196,23 @@ impl Model {
         loads: &[AppliedLoad],
         out: &mut [f64],
     ) -> Result<()> {
-        let zero = vec![0.0; self.ncoord()];
-        let free = self.inverse_dynamics(data, q, &zero, &zero, &[])?.to_vec();
-        let loaded = self.inverse_dynamics(data, q, &zero, &zero, loads)?;
-        for ((o, a), b) in out.iter_mut().zip(&free).zip(loaded) {
-            *o = a - b;
-        }
-        Ok(())
+        // the buffers leave `data` while it is borrowed by the solver (no allocation)
+        let zero = std::mem::take(&mut data.zero);
+        let mut rest = std::mem::take(&mut data.rest);
+        let result = (|| {
+            if data.rest_q.as_slice() != q {
+                rest.copy_from_slice(self.inverse_dynamics(data, q, &zero, &zero, &[])?);
+                data.rest_q.copy_from_slice(q);
+            }
+            let loaded = self.inverse_dynamics(data, q, &zero, &zero, loads)?;
+            for ((o, a), b) in out.iter_mut().zip(&rest).zip(loaded) {
+                *o = a - b;
+            }
+            Ok(())
+        })();
+        data.zero = zero;
+        data.rest = rest;
+        result
     }
 
     /// Folds generalized forces `tau` (OpenSim order, one per coordinate) onto the

@@ -199,11 +199,13 @@ fn resolve(model: &Model, a: &ActuatorDescription) -> Result<Actuator> {
 
 impl Actuator {
     /// The actuator's generalized force per unit force at `q` (OpenSim order, unfolded).
+    /// `poses`: the world pose of every body at `q` (needed by point and torque actuators).
     fn generalized_force(
         &self,
         model: &Model,
         data: &mut DynamicsData,
         q: &[f64],
+        poses: &[skeleton::Transform],
         out: &mut [f64],
     ) -> Result<()> {
         out.iter_mut().for_each(|o| *o = 0.0);
@@ -213,7 +215,7 @@ impl Actuator {
                 return Ok(());
             }
             Action::Point(b, p, pg, d, dg) => {
-                let x = &model.body_poses(data, q)?[*b];
+                let x = &poses[*b];
                 AppliedLoad {
                     body: *b,
                     force: if *dg { *d } else { x.rotation * d },
@@ -226,11 +228,7 @@ impl Actuator {
                 }
             }
             Action::Torque(a, b, axis, g) => {
-                let t = if *g {
-                    *axis
-                } else {
-                    model.body_poses(data, q)?[*a].rotation * axis
-                };
+                let t = if *g { *axis } else { poses[*a].rotation * axis };
                 let on_a = AppliedLoad {
                     body: *a,
                     force: Vector3::zeros(),
@@ -258,6 +256,8 @@ struct Work {
     u: Vec<f64>,
     a: Vec<f64>,
     g: Vec<f64>,
+    /// Target accelerations of the motion's columns.
+    acc: Vec<f64>,
 }
 
 /// Static optimisation of `model` over the coordinates in `motion` with the non-muscle
@@ -311,7 +311,7 @@ pub fn static_optimization(
         "speeds",
         table.labels().to_vec(),
         table.time().to_vec(),
-        speeds.clone(),
+        speeds,
         false,
     )?;
     let speed_splines = GcvSplineSet::fit(5, &speed_table)?;
@@ -359,6 +359,7 @@ pub fn static_optimization(
                 u: vec![0.0; nc],
                 a: vec![0.0; nc],
                 g: vec![0.0; nc],
+                acc: vec![0.0; ncol],
             },
             |w, &i| {
                 let t = time[i];
@@ -367,7 +368,7 @@ pub fn static_optimization(
                     &FrameInput {
                         map: &map,
                         row: table.row(i).unwrap_or(&[]),
-                        speeds: &speeds[i * ncol..(i + 1) * ncol],
+                        speeds: speed_table.row(i).unwrap_or(&[]),
                         splines: &speed_splines,
                         time: t,
                         muscles: &muscles,
@@ -463,14 +464,12 @@ struct FrameInput<'a> {
 
 /// Solves one frame.
 fn solve_frame(model: &Model, f: &FrameInput<'_>, w: &mut Work) -> Result<Solved> {
-    let ncol = f.speeds.len();
     f.map.fill(model, f.row, &mut w.q);
     model.enforce_couplers(&mut w.q);
-    let mut acc = vec![0.0; ncol];
-    f.splines.evaluate_into(1, f.time, &mut acc);
+    f.splines.evaluate_into(1, f.time, &mut w.acc);
     for (k, col) in f.map.columns.iter().enumerate() {
         w.u[k] = col.map_or(0.0, |j| f.speeds[j]);
-        w.a[k] = col.map_or(0.0, |j| acc[j]);
+        w.a[k] = col.map_or(0.0, |j| w.acc[j]);
     }
     model.enforce_coupler_rates(&w.q, &mut w.u, Some(&mut w.a));
 
@@ -517,9 +516,18 @@ fn solve_frame(model: &Model, f: &FrameInput<'_>, w: &mut Work) -> Result<Solved
     let moment_arms = SparseMatrix::from_triplets(f.equations.len(), f.muscles.len(), &triplets)?;
 
     // other actuators: generalized force per unit force, folded onto the equations
+    let poses = if f
+        .actuators
+        .iter()
+        .any(|a| !matches!(a.action, Action::Coordinate(_)))
+    {
+        model.body_poses(&mut w.dynamics, &w.q)?
+    } else {
+        Vec::new()
+    };
     let mut arms = Vec::new();
     for (k, a) in f.actuators.iter().enumerate() {
-        a.generalized_force(model, &mut w.dynamics, &w.q, &mut w.g)?;
+        a.generalized_force(model, &mut w.dynamics, &w.q, &poses, &mut w.g)?;
         model.fold_onto_independent(&w.q, &mut w.g);
         for (row, &e) in f.equations.iter().enumerate() {
             if w.g[e] != 0.0 {
