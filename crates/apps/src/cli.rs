@@ -101,6 +101,43 @@ pub enum Command {
         #[arg(long, default_value = "fail")]
         on_bad_frame: BadFrame,
     },
+    /// Wire tensions by inverse dynamics: contact QP on the root rows, then the relaxed LP with
+    /// Hill bounds and group equalisation (study B's method).
+    Tensions {
+        /// The `.osim` model.
+        #[arg(long)]
+        model: PathBuf,
+        /// Coordinates (`.mot` or `.sto`).
+        #[arg(long)]
+        coordinates: PathBuf,
+        /// Measured external loads (`ExternalLoads` XML); the contact QP's estimate is then
+        /// compared with them.
+        #[arg(long)]
+        external_loads: Option<PathBuf>,
+        /// Contact points (TOML: `[[points]]` with `name`, `body`, `location`; optional `up`,
+        /// `ground_height`, `threshold`, `friction`); default: the model's foot markers.
+        #[arg(long)]
+        contact: Option<PathBuf>,
+        /// Equalisation groups: `model` (ObjectGroups), `strands`, `none`, or a TOML file of
+        /// `[[group]]` tables with `name` and `members`.
+        #[arg(long, default_value = "model")]
+        groups: crate::tensions::GroupsArg,
+        /// Low-pass cut-off for the coordinates (Hz); 0 for none.
+        #[arg(long, default_value_t = 6.0)]
+        lowpass: f64,
+        /// First and last time (s) of the frames; default: the whole motion.
+        #[arg(long, num_args = 2, value_names = ["START", "END"])]
+        time_range: Option<Vec<f64>>,
+        /// Solve every N-th frame.
+        #[arg(long, default_value_t = 1)]
+        step_interval: usize,
+        /// Output directory.
+        #[arg(long, default_value = "tensions")]
+        out: PathBuf,
+        /// What to do with a frame that cannot be solved: `fail` or `skip`.
+        #[arg(long, default_value = "fail")]
+        on_bad_frame: BadFrame,
+    },
     /// Marker inverse kinematics (OpenSim InverseKinematicsTool).
     Ik {
         /// An OpenSim IK setup: alone, run as is; with --model/--markers, its tasks, accuracy,
@@ -266,6 +303,32 @@ fn run(cli: &Cli) -> Result<()> {
                 "--model and --markers go together (or --setup alone)".into(),
             )),
         },
+        Command::Tensions {
+            model,
+            coordinates,
+            external_loads,
+            contact,
+            groups,
+            lowpass,
+            time_range,
+            step_interval,
+            out,
+            on_bad_frame,
+        } => {
+            let mut inputs = crate::tensions::TensionInputs::new(
+                model.clone(),
+                coordinates.clone(),
+                out.clone(),
+            );
+            inputs.external_loads = external_loads.clone();
+            inputs.contact = contact.clone();
+            inputs.groups = groups.clone();
+            inputs.options.lowpass_cutoff = Some(*lowpass).filter(|c| *c > 0.0);
+            inputs.options.time_range = time_range.as_ref().map(|r| (r[0], r[1]));
+            inputs.options.step_interval = *step_interval;
+            inputs.options.on_bad_frame = *on_bad_frame;
+            crate::tensions::tensions(&inputs, cli.quiet).map(|_| ())
+        }
         Command::Manipulator { config, out } => {
             crate::manipulator::run(config, out, cli.quiet).map(|_| ())
         }

@@ -13,6 +13,7 @@ pub mod manipulator;
 pub mod neuromuscular;
 pub mod so;
 pub mod studies;
+pub mod tensions;
 pub mod tools;
 
 /// Entry point of the `sinew` binary: parses the command line and runs the command.

@@ -55,6 +55,11 @@ impl LoadSource {
         })
     }
 
+    /// First and last time of the load data (s), if there are loads.
+    pub fn time_span(&self) -> Option<(f64, f64)> {
+        self.data.as_ref().map(|(d, _)| d.time_span)
+    }
+
     /// The loads at time `t` in the world frame, with the model at coordinates `q`.
     ///
     /// # Errors

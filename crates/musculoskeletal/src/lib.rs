@@ -18,4 +18,5 @@ pub mod dynamics;
 pub use dynamics::{AppliedLoad, DynamicsData};
 pub mod ik;
 pub mod static_optimization;
+pub mod tensions;
 pub mod tools;
