@@ -148,7 +148,7 @@ pub fn analyse(
     Ok(result)
 }
 
-/// Runs `sinew tensions` and writes `tensions.sto`, `residuals.sto`, `contact_forces.sto`
+/// Runs `sinew tensions` and writes `tensions.sto`, `tension_bounds.sto`, `residuals.sto`, `contact_forces.sto`
 /// (with a floating root), `measured_ground_forces.sto` (with loads) and `summary.json` into
 /// the output directory.
 ///
@@ -215,6 +215,9 @@ fn write(result: &TensionAnalysis, inputs: &TensionInputs, map: &CoordinateMap) 
         .tensions
         .write_sto_protecting(inputs.out.join("tensions.sto"), &read)?;
     result
+        .bounds
+        .write_sto_protecting(inputs.out.join("tension_bounds.sto"), &read)?;
+    result
         .residuals
         .write_sto_protecting(inputs.out.join("residuals.sto"), &read)?;
     if let Some(c) = &result.contact {
@@ -235,6 +238,7 @@ fn write(result: &TensionAnalysis, inputs: &TensionInputs, map: &CoordinateMap) 
         "max_torque_slack": result.max_slack,
         "slack_frames": result.slack_frames,
         "slack_tendons": result.slack_tendons,
+        "overstretched": result.overstretched,
         "contact_check": result.contact_check,
         "skipped": result.skipped,
     });

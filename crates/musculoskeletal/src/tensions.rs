@@ -211,6 +211,13 @@ pub struct TensionOptions {
     /// Upper bounds from Hill's model at the frame's length and speed (true, default) or the
     /// maximum isometric force F₀.
     pub hill_bounds: bool,
+    /// Largest Hill bound, as a multiple of F₀ (default 3: the eccentric plateau, ~1.8 F₀,
+    /// plus the passive force of a fibre stretched to ~1.6 optimal lengths). A pose held far
+    /// outside a muscle's range (coordinates the motion does not drive) stretches its fibre
+    /// until the exponential passive curve gives bounds of 10⁹ N, which wreck the LP's
+    /// conditioning; those bounds are capped and the wires listed in
+    /// [`TensionAnalysis::overstretched`].
+    pub max_bound: f64,
     /// The paper's LP (default) or the sum-of-squares QP variant.
     pub objective: TensionObjective,
     /// What to do with a frame that cannot be solved (a path failure, a solver failure).
@@ -234,6 +241,7 @@ impl Default for TensionOptions {
             bias_weight: 1.0,
             group_weight: 0.5,
             hill_bounds: true,
+            max_bound: 3.0,
             objective: TensionObjective::Linear,
             on_bad_frame: BadFrame::Fail,
             slack_tolerance: 1e-6,
@@ -282,6 +290,8 @@ pub struct SkippedFrame {
 pub struct TensionAnalysis {
     /// `time` + one column per wire (muscle, N).
     pub tensions: Storage,
+    /// The same columns: the upper bounds f_max(l, v) of the LP (N).
+    pub bounds: Storage,
     /// `time` + the signed torque residual `τ' − R f` per LP coordinate (N·m or N).
     pub residuals: Storage,
     /// `time` + per foot `<foot>_force_{x,y,z}` (N) and `<foot>_cop_{x,y,z}` (m; 0 when the
@@ -307,6 +317,9 @@ pub struct TensionAnalysis {
     /// Per wire: the number of frames its path was shorter than the tendon slack length
     /// (f_max = 0: a slack rigid tendon cannot pull). Only wires with a non-zero count.
     pub slack_tendons: Vec<(String, usize)>,
+    /// Per wire: the number of frames its Hill bound was capped at
+    /// [`TensionOptions::max_bound`]·F₀. Only wires with a non-zero count.
+    pub overstretched: Vec<(String, usize)>,
     /// Frames left out.
     pub skipped: Vec<SkippedFrame>,
 }
@@ -430,11 +443,13 @@ struct Work {
 /// One solved frame.
 struct Solved {
     tensions: Vec<f64>,
+    f_max: Vec<f64>,
     residual: Vec<f64>,
     /// Per foot (in `feet` order): force, CoP; then the six root residuals.
     contact: Vec<f64>,
     measured: Vec<f64>,
     slack_tendons: Vec<usize>,
+    overstretched: Vec<usize>,
 }
 
 /// Everything the frames share.
@@ -620,9 +635,16 @@ pub fn tension_analysis(
 
     // collect
     let mut skipped = Vec::new();
-    let (mut out_t, mut ten, mut res, mut con, mut mea) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut out_t, mut ten, mut bnd, mut res, mut con, mut mea) = (
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    );
     let mut slack_count = vec![0usize; wires.len()];
+    let mut stretch_count = vec![0usize; wires.len()];
     let mut slack_frames = Vec::new();
     let mut max_slack = 0.0_f64;
     for (&t, r) in times.iter().zip(solved) {
@@ -645,8 +667,12 @@ pub fn tension_analysis(
                 for &j in &s.slack_tendons {
                     slack_count[j] += 1;
                 }
+                for &j in &s.overstretched {
+                    stretch_count[j] += 1;
+                }
                 out_t.push(t);
                 ten.extend(s.tensions);
+                bnd.extend(s.f_max);
                 res.extend(s.residual);
                 con.extend(s.contact);
                 mea.extend(s.measured);
@@ -672,6 +698,13 @@ pub fn tension_analysis(
     let coord = |k: usize| model.coordinates()[k].name.clone();
     let wire_names: Vec<String> = wires.iter().map(|&m| name(m)).collect();
     let tensions = Storage::new("Tensions", wire_names.clone(), out_t.clone(), ten, false)?;
+    let bounds = Storage::new(
+        "Tension bounds",
+        wire_names.clone(),
+        out_t.clone(),
+        bnd,
+        false,
+    )?;
     let residuals = Storage::new(
         "Torque residuals",
         equations.iter().map(|&k| coord(k)).collect(),
@@ -712,14 +745,19 @@ pub fn tension_analysis(
     } else {
         (None, Vec::new())
     };
-    let slack_tendons = wire_names
-        .iter()
-        .zip(&slack_count)
-        .filter(|(_, c)| **c > 0)
-        .map(|(n, c)| (n.clone(), *c))
-        .collect();
+    let counted = |counts: &[usize]| -> Vec<(String, usize)> {
+        wire_names
+            .iter()
+            .zip(counts)
+            .filter(|(_, c)| **c > 0)
+            .map(|(n, c)| (n.clone(), *c))
+            .collect()
+    };
+    let slack_tendons = counted(&slack_count);
+    let overstretched = counted(&stretch_count);
     Ok(TensionAnalysis {
         tensions,
+        bounds,
         residuals,
         contact: contact_table,
         measured,
@@ -734,6 +772,7 @@ pub fn tension_analysis(
         max_slack,
         slack_frames,
         slack_tendons,
+        overstretched,
         skipped,
     })
 }
@@ -934,10 +973,12 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
     let mut triplets = Vec::new();
     let mut f_max = Vec::with_capacity(s.wires.len());
     let mut slack_tendons = Vec::new();
+    let mut overstretched = Vec::new();
     for (j, &m) in s.wires.iter().enumerate() {
         for (row, &e) in s.equations.iter().enumerate() {
             let arm = r[(m, e)];
-            if arm != 0.0 {
+            // below 1 nm the arm is round-off of a path that does not cross the joint
+            if arm.abs() > 1e-9 {
                 triplets.push((row, j, arm));
             }
         }
@@ -949,7 +990,12 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
                     speed -= r[(m, k)] * w.u[k];
                 }
             }
+            let cap = s.options.max_bound * unit.parameters().max_isometric_force;
             match unit.max_tension(lengths[m], speed) {
+                Ok(f) if f > cap => {
+                    overstretched.push(j);
+                    cap
+                }
                 Ok(f) => f.max(0.0),
                 Err(muscle::MuscleError::TendonSlackTooLong { .. }) => {
                     slack_tendons.push(j);
@@ -984,10 +1030,12 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
     let residual = frame.tau.iter().zip(&rf).map(|(t, x)| t - x).collect();
     Ok(Solved {
         tensions: sol.tensions,
+        f_max: frame.f_max,
         residual,
         contact: contact_out,
         measured,
         slack_tendons,
+        overstretched,
     })
 }
 
