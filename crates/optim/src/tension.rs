@@ -210,7 +210,7 @@ fn add_group_means(pb: &mut ProblemBuilder, model: &TensionModel, mean: usize) -
 
 /// Builds one frame's LP or QP into `pb`.
 ///
-/// LP variables: `[f (M), δ_s (N), δ_f (M), δ_m (K), f̄ (G), e_s (N)]`; QP variables:
+/// LP variables: `[f (M), δ_s (N), δ_f (B), δ_m (K), f̄ (G), e_s (N)]`, B the wires with f* > 0; QP variables:
 /// `[f (M), e_s (N), e_m (K), f̄ (G)]`, with `e_s = τ' − R f` and `e_m = E_G f`. Two exact
 /// auxiliary variables keep the KKT matrix sparse without changing the LP (both are
 /// determined by f through equalities): the group means f̄ (`f̄_m = Σ_{j∈G_m} f_j / |G_m|`)
@@ -232,15 +232,28 @@ pub fn build_tension(
     let r = &frame.moment_arms;
     match objective {
         TensionObjective::Linear => {
-            let (ds, df, dm) = (m, m + n, 2 * m + n);
-            let mean = 2 * m + n + k;
+            // δ_f only for wires with f* > 0: with f ≥ 0 ≥ f*, |f − f*| = f − f* exactly, so
+            // the bias term is a_f f (plus the constant −a_f f*, added back to the objective by
+            // `tension_with`) and needs neither a slack nor its two rows. With the usual f* = 0
+            // this removes M variables and 2M rows.
+            let biased: Vec<usize> = (0..m).filter(|&j| frame.f_star[j] > 0.0).collect();
+            let nb = biased.len();
+            let (ds, df, dm) = (m, m + n, m + n + nb);
+            let mean = m + n + nb + k;
             let resid = mean + model.groups.len();
             pb.reset(resid + n);
             for i in 0..n {
                 pb.add_linear(ds + i, model.a_s[i])?;
             }
+            let mut slot = vec![usize::MAX; m];
+            for (b, &j) in biased.iter().enumerate() {
+                slot[j] = b;
+                pb.add_linear(df + b, model.a_f[j])?;
+            }
             for j in 0..m {
-                pb.add_linear(df + j, model.a_f[j])?;
+                if slot[j] == usize::MAX {
+                    pb.add_linear(j, model.a_f[j])?;
+                }
             }
             for i in 0..k {
                 pb.add_linear(dm + i, model.a_m[i])?;
@@ -262,14 +275,14 @@ pub fn build_tension(
                 pb.add_entry(lo + i, resid + i, -1.0)?;
                 pb.add_entry(lo + i, ds + i, -1.0)?;
             }
-            // f − f* ≤ δ_f and −(f − f*) ≤ δ_f
-            let bu = pb.add_rows(RowKind::LessEqual, frame.f_star.iter().copied())?;
-            let bl = pb.add_rows(RowKind::LessEqual, frame.f_star.iter().map(|f| -f))?;
-            for j in 0..m {
-                pb.add_entry(bu + j, j, 1.0)?;
-                pb.add_entry(bu + j, df + j, -1.0)?;
-                pb.add_entry(bl + j, j, -1.0)?;
-                pb.add_entry(bl + j, df + j, -1.0)?;
+            // f − f* ≤ δ_f and −(f − f*) ≤ δ_f, for the biased wires
+            let bu = pb.add_rows(RowKind::LessEqual, biased.iter().map(|&j| frame.f_star[j]))?;
+            let bl = pb.add_rows(RowKind::LessEqual, biased.iter().map(|&j| -frame.f_star[j]))?;
+            for (b, &j) in biased.iter().enumerate() {
+                pb.add_entry(bu + b, j, 1.0)?;
+                pb.add_entry(bu + b, df + b, -1.0)?;
+                pb.add_entry(bl + b, j, -1.0)?;
+                pb.add_entry(bl + b, df + b, -1.0)?;
             }
             // 0 ≤ f ≤ f_max
             let fu = pb.add_rows(RowKind::LessEqual, frame.f_max.iter().copied())?;
@@ -391,7 +404,18 @@ pub fn tension_with(
         torque_slack,
         bias_slack,
         group_slack,
-        objective: sol.objective,
+        objective: sol.objective
+            + match objective {
+                // the constant of the eliminated bias slacks (see `build_tension`)
+                TensionObjective::Linear => model
+                    .a_f
+                    .iter()
+                    .zip(&frame.f_star)
+                    .filter(|(_, s)| **s <= 0.0)
+                    .map(|(a, s)| -a * s)
+                    .sum(),
+                TensionObjective::SumOfSquares => 0.0,
+            },
         status: sol.status,
         iterations: sol.iterations,
         kkt: sol.kkt,

@@ -139,3 +139,29 @@ fn tension_batch_is_thread_count_independent() {
         );
     }
 }
+
+/// With f* = 0 the LP drops the bias slacks (|f − 0| = f for f ≥ 0). The full formulation —
+/// every wire with its slack and two rows, forced by f* = 1e-9 N > 0 — is the same LP up to
+/// a_f·1e-9 per wire, so objectives and tensions must agree to solver tolerance.
+#[test]
+fn zero_bias_elimination_is_the_same_lp() {
+    let s = SolverSettings::default();
+    for seed in [3, 4, 5] {
+        let (model, mut frame) = tension_instance(seed, 120, 40);
+        frame.f_star = vec![0.0; model.nwire];
+        let short = tension(&model, &frame, TensionObjective::Linear, &s).unwrap();
+        frame.f_star = vec![1e-9; model.nwire];
+        let full = tension(&model, &frame, TensionObjective::Linear, &s).unwrap();
+        let rel = (short.objective - full.objective).abs() / full.objective.abs().max(1.0);
+        assert!(
+            rel < 1e-6,
+            "seed {seed}: objective {} vs {}",
+            short.objective,
+            full.objective
+        );
+        // the bias slack reported is |f − f*| in both
+        for (a, b) in short.bias_slack.iter().zip(&short.tensions) {
+            assert!((a - b).abs() < 1e-12);
+        }
+    }
+}
