@@ -1,3 +1,5 @@
 //! Study B: the whole-body neuromuscular network (`sinew tensions`, `sinew neuromuscular`).
 
+pub mod ica;
 pub mod innervation;
+pub mod network;
