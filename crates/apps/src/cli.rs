@@ -163,6 +163,13 @@ pub enum Command {
         #[arg(long, default_value = "fail")]
         on_bad_frame: BadFrame,
     },
+    /// Study B: the whole-body neuromuscular network on the bundled data (full-body model,
+    /// walk3d kinematics, tensions, contact validation, SO and EMG, ICA, ramus network).
+    Neuromuscular {
+        /// Output directory.
+        #[arg(long, default_value = "neuromuscular")]
+        out: PathBuf,
+    },
     /// Study C: the wheeled-suspension mobile rigid–flexible manipulator, four configurations.
     Manipulator {
         /// Configuration TOML file(s); default: the four bundled ones (SFLM, SFLJM, PRM, PFLJM).
@@ -328,6 +335,19 @@ fn run(cli: &Cli) -> Result<()> {
             inputs.options.step_interval = *step_interval;
             inputs.options.on_bad_frame = *on_bad_frame;
             crate::tensions::tensions(&inputs, cli.quiet).map(|_| ())
+        }
+        Command::Neuromuscular { out } => {
+            let r = crate::neuromuscular::study::run(out, cli.quiet)?;
+            let page = crate::report::html_page(
+                "Sinew: study B",
+                &[crate::neuromuscular::study::report_section(&r)?],
+            );
+            crate::report::write_file(&out.join("index.html"), page)?;
+            say(format!(
+                "neuromuscular: report in {}",
+                out.join("index.html").display()
+            ));
+            Ok(())
         }
         Command::Manipulator { config, out } => {
             crate::manipulator::run(config, out, cli.quiet).map(|_| ())

@@ -38,6 +38,12 @@ pub enum AppError {
     /// A motion-file problem.
     #[error(transparent)]
     Motion(#[from] musculoskeletal::motion::MotionError),
+    /// A study-B analysis failed.
+    #[error(transparent)]
+    Study(#[from] crate::neuromuscular::ica::StudyError),
+    /// The patellar-reflex simulation failed.
+    #[error(transparent)]
+    Reflex(#[from] crate::neuromuscular::reflex::ReflexError),
 }
 
 /// Result alias.

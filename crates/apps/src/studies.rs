@@ -62,16 +62,22 @@ pub fn reproduce(out: &Path, quiet: bool) -> Result<()> {
     let results = eye(None, &eye_dir, quiet)?;
     let manipulator_dir = out.join("manipulator");
     let study_c = crate::manipulator::run(&[], &manipulator_dir, quiet)?;
+    let study_b = crate::neuromuscular::study::run(&out.join("neuromuscular"), quiet)?;
     let mut intro = HtmlSection::default();
     intro.paragraph(
-        "Sinew reproduction report. Study A (extraocular muscles on SO(3), UPAT eye model) and \
-         study C (mobile rigid–flexible manipulator, four configurations) run on the bundled \
-         data; study B (whole-body neuromuscular network) is not implemented yet and has no \
-         section.",
+        "Sinew reproduction report: study A (extraocular muscles on SO(3), UPAT eye model), \
+         study B (whole-body neuromuscular network, 520-muscle full-body model on walk3d) and \
+         study C (mobile rigid–flexible manipulator, four configurations), all on the bundled \
+         data.",
     );
     let eye = crate::eye::report_section(&results)?.with_prefix("eye/");
     let manipulator = crate::manipulator::report_section(&study_c)?.with_prefix("manipulator/");
-    let page = html_page("Sinew: reproduced studies", &[intro, eye, manipulator]);
+    let neuromuscular =
+        crate::neuromuscular::study::report_section(&study_b)?.with_prefix("neuromuscular/");
+    let page = html_page(
+        "Sinew: reproduced studies",
+        &[intro, eye, neuromuscular, manipulator],
+    );
     let index = out.join("index.html");
     write_file(&index, page)?;
     say(format!("reproduce: report in {}", index.display()));

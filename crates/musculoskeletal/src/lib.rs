@@ -14,6 +14,7 @@ pub mod paths;
 pub use model::Model;
 pub use paths::{PathData, WrapMode};
 pub mod dynamics;
+pub mod forward_dynamics;
 
 pub use dynamics::{AppliedLoad, DynamicsData};
 pub mod ik;

@@ -294,8 +294,9 @@ pub struct TensionAnalysis {
     pub bounds: Storage,
     /// `time` + the signed torque residual `τ' − R f` per LP coordinate (N·m or N).
     pub residuals: Storage,
-    /// `time` + per foot `<foot>_force_{x,y,z}` (N) and `<foot>_cop_{x,y,z}` (m; 0 when the
-    /// foot carries no load), then the six root-row residuals `root_<coordinate>` of the
+    /// `time` + per foot `<foot>_force_{x,y,z}` (N), `<foot>_cop_{x,y,z}` (m; 0 when the
+    /// foot carries no load) and `<foot>_torque_{x,y,z}` (the free moment about the CoP, N·m),
+    /// then the six root-row residuals `root_<coordinate>` of the
     /// contact QP; `None` without contact.
     pub contact: Option<Storage>,
     /// With measured loads: `time` + per foot `<foot>_measured_{x,y,z}` (N).
@@ -718,7 +719,7 @@ pub fn tension_analysis(
         Some(_) => {
             let mut labels = Vec::new();
             for f in &feet {
-                for kind in ["force", "cop"] {
+                for kind in ["force", "cop", "torque"] {
                     for a in axes {
                         labels.push(format!("{f}_{kind}_{a}"));
                     }
@@ -783,7 +784,7 @@ fn contact_checks(estimated: &Storage, measured: &Storage, feet: &[String]) -> V
     let mut out = Vec::new();
     for (fi, f) in feet.iter().enumerate() {
         for axis in 0..3 {
-            let je = fi * 6 + axis;
+            let je = fi * 9 + axis;
             let jm = fi * 3 + axis;
             let e: Vec<f64> = (0..n)
                 .map(|i| estimated.row(i).map_or(0.0, |r| r[je]))
@@ -885,6 +886,8 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
         }
         let mut foot_force = vec![[0.0; 3]; s.feet.len()];
         let mut foot_moment = vec![[0.0; 3]; s.feet.len()];
+        let mut foot_points: Vec<Vec<(Vector3<f64>, Vector3<f64>)>> =
+            vec![Vec::new(); s.feet.len()];
         let mut foot_normal = vec![0.0; s.feet.len()];
         let mut root_residual = vec![0.0; s.root.len()];
         let tau_root: Vec<f64> = s.root.iter().map(|&k| tau[k]).collect();
@@ -947,17 +950,23 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
                     foot_moment[fi][a] += p[a] * sol.normal_forces[n];
                 }
                 foot_normal[fi] += sol.normal_forces[n];
+                foot_points[fi].push((Vector3::from(p), Vector3::from(*f)));
             }
         }
         for fi in 0..s.feet.len() {
             contact_out.extend(foot_force[fi]);
-            for a in 0..3 {
-                contact_out.push(if foot_normal[fi] > 1e-9 {
-                    foot_moment[fi][a] / foot_normal[fi]
-                } else {
-                    0.0
-                });
-            }
+            let cop = if foot_normal[fi] > 1e-9 {
+                Vector3::from(foot_moment[fi]) / foot_normal[fi]
+            } else {
+                Vector3::zeros()
+            };
+            contact_out.extend(cop.iter());
+            // the free moment about the CoP, as in an OpenSim ground-reaction file
+            let torque: Vector3<f64> = foot_points[fi]
+                .iter()
+                .map(|(p, f)| (p - cop).cross(f))
+                .sum();
+            contact_out.extend(torque.iter());
         }
         contact_out.extend(root_residual);
     }

@@ -171,8 +171,12 @@ pub enum ComponentChoice {
 /// Options of [`ica_study`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IcaStudyOptions {
-    /// Component counts of the reconstruction sweep; the numerical rank is always added.
+    /// Component counts of the reconstruction sweep.
     pub component_counts: Vec<usize>,
+    /// Add the numerical rank to the sweep (default true): its reconstruction error is zero to
+    /// round-off, a check of the whole chain. At full-body size (rank ≈ 370) that one point is
+    /// most of the sweep's time.
+    pub include_rank: bool,
     /// Choice of N_ICA.
     pub components: ComponentChoice,
     /// FastICA seeds (≥ 3; default 0, 1, 2); the first gives the main decomposition.
@@ -192,6 +196,7 @@ impl Default for IcaStudyOptions {
         Self {
             component_counts: DEFAULT_COMPONENT_COUNTS.to_vec(),
             components: ComponentChoice::RamusGroups,
+            include_rank: true,
             seeds: vec![0, 1, 2],
             peak_threshold: DEFAULT_PEAK_THRESHOLD,
             baseline_shuffles: 20,
@@ -444,7 +449,9 @@ pub fn ica_study(
     // reconstruction sweep
     let t0 = Instant::now();
     let mut counts = options.component_counts.clone();
-    counts.push(rank);
+    if options.include_rank {
+        counts.push(rank);
+    }
     counts.sort_unstable();
     counts.dedup();
     // the points are independent: computed in parallel (each point's `seconds` is its own wall

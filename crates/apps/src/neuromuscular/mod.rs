@@ -3,3 +3,5 @@
 pub mod ica;
 pub mod innervation;
 pub mod network;
+pub mod reflex;
+pub mod study;
