@@ -735,16 +735,17 @@ pub fn tension_analysis(
             )?)
         }
     };
-    let (measured, contact_check) = if loads.is_some() && contact_table.is_some() {
-        let labels = feet
-            .iter()
-            .flat_map(|f| axes.iter().map(move |a| format!("{f}_measured_{a}")))
-            .collect();
-        let m = Storage::new("Measured ground forces", labels, out_t.clone(), mea, false)?;
-        let checks = contact_checks(contact_table.as_ref().expect("checked"), &m, &feet);
-        (Some(m), checks)
-    } else {
-        (None, Vec::new())
+    let (measured, contact_check) = match (&contact_table, loads) {
+        (Some(estimated), Some(_)) => {
+            let labels = feet
+                .iter()
+                .flat_map(|f| axes.iter().map(move |a| format!("{f}_measured_{a}")))
+                .collect();
+            let m = Storage::new("Measured ground forces", labels, out_t.clone(), mea, false)?;
+            let checks = contact_checks(estimated, &m, &feet);
+            (Some(m), checks)
+        }
+        _ => (None, Vec::new()),
     };
     let counted = |counts: &[usize]| -> Vec<(String, usize)> {
         wire_names

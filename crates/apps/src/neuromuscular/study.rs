@@ -46,6 +46,9 @@ pub const EMG_MUSCLES: [(&str, &[&str]); 10] = [
     ("gluteus_medius", &["glmed1_r", "glmed2_r", "glmed3_r"]),
 ];
 
+/// An EMG channel and the wires it records: (channel label, wire names).
+pub type EmgChannel = (String, Vec<String>);
+
 /// One EMG channel against the summed tensions of its wires.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EmgComparison {
@@ -127,7 +130,7 @@ pub struct StudyConfig {
     /// Tension options (range, step).
     pub tension: TensionOptions,
     /// EMG envelopes and the channel → wires map (`None`: no EMG comparison).
-    pub emg: Option<(PathBuf, Vec<(String, Vec<String>)>)>,
+    pub emg: Option<(PathBuf, Vec<EmgChannel>)>,
     /// gait2392 model, coordinates and force plates for the contact validation.
     pub contact_validation: (PathBuf, PathBuf, PathBuf),
     /// The innervation table.
@@ -543,7 +546,7 @@ fn emg_comparison(
     lp: &Storage,
     so: &Storage,
     emg: &Storage,
-    channels: &[(String, Vec<String>)],
+    channels: &[EmgChannel],
 ) -> Result<Vec<EmgComparison>> {
     let mut out = Vec::new();
     for (channel, wires) in channels {
