@@ -8,6 +8,10 @@
 //! Static optimisation (issue 13): the whole gait2392 subject01_walk1 example (151 frames,
 //! 92 muscles + 6 residuals, measured ground forces; OpenSim's setup) from the parsed model,
 //! motion and loads: spline fitting of coordinates and speeds plus every frame's QP.
+//!
+//! GCV splines: quintic fits (error variance 0, OpenSim's `GCVSplineSet(5, …)`) of every
+//! coordinate column of subject01_walk1 — the IK result `subject01_walk1_ik.mot` (211 rows) and
+//! the SO input `subject01_walk1_Kinematics.sto` (1500 rows), 23 columns each.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use musculoskeletal::{Model, PathData, WrapMode};
@@ -81,5 +85,23 @@ fn static_optimization(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paths, static_optimization);
+fn gcv_splines(c: &mut Criterion) {
+    use musculoskeletal::motion::{GcvSplineSet, Storage};
+    let mut g = c.benchmark_group("gcv_spline");
+    for (name, file) in [
+        ("subject01_walk1_ik/211x23", "subject01_walk1_ik.mot"),
+        (
+            "subject01_walk1_Kinematics/1500x23",
+            "so/subject01_walk1_Kinematics.sto",
+        ),
+    ] {
+        let table = Storage::from_file(format!("{ROOT}assets/opensim/gait2392/{file}")).unwrap();
+        g.bench_function(format!("{name}/quintic_all_columns"), |b| {
+            b.iter(|| GcvSplineSet::fit(5, &table).unwrap().splines[0].smoothing_parameter)
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paths, static_optimization, gcv_splines);
 criterion_main!(benches);

@@ -77,6 +77,11 @@ pub(crate) struct GcvBasis {
     el: f64,
 }
 
+/// Columns fitted together: the matrix `B + p·E` does not depend on the data, so columns whose
+/// smoothing searches ask for the same `p` (with error variance 0 all of them, for the whole
+/// halving bracket) share one decomposition, and their solves run side by side.
+const LANES: usize = 4;
+
 impl GcvBasis {
     /// Prepares the fit of degree `degree` (odd, 1…7) on knots `x` (strictly increasing, at
     /// least `degree + 1` of them), all weights 1.
@@ -124,6 +129,37 @@ impl GcvBasis {
 
     /// Fits one column `y` (length `n`).
     pub(crate) fn fit(&self, y: &[f64], smoothing: Smoothing, what: &str) -> Result<GcvSpline> {
+        self.check_column(y, what)?;
+        check_smoothing(smoothing, what)?;
+        let mut out = [self.unfitted()];
+        self.fit_group::<1>(&[y], smoothing, &mut out);
+        let [spline] = out;
+        Ok(spline)
+    }
+
+    /// Fits every column of `columns` (each of length `n`), in parallel; `what(j)` names column
+    /// `j` in errors.
+    pub(crate) fn fit_columns(
+        &self,
+        columns: &[&[f64]],
+        smoothing: Smoothing,
+        what: impl Fn(usize) -> String,
+    ) -> Result<Vec<GcvSpline>> {
+        for (j, y) in columns.iter().enumerate() {
+            self.check_column(y, &what(j))?;
+        }
+        if !columns.is_empty() {
+            check_smoothing(smoothing, &what(0))?;
+        }
+        use rayon::prelude::*;
+        let mut out = vec![self.unfitted(); columns.len()];
+        out.par_chunks_mut(LANES)
+            .zip(columns.par_chunks(LANES))
+            .for_each(|(out, ys)| self.fit_group::<LANES>(ys, smoothing, out));
+        Ok(out)
+    }
+
+    fn check_column(&self, y: &[f64], what: &str) -> Result<()> {
         if y.len() != self.n {
             return Err(MotionError::InvalidArgument {
                 what: what.to_string(),
@@ -136,182 +172,313 @@ impl GcvBasis {
                 message: format!("value {v} is not finite"),
             });
         }
-        let (mode, val) = match smoothing {
-            Smoothing::ErrorVariance(v) => (3, v),
-            Smoothing::Gcv => (2, 0.0),
-            Smoothing::Parameter(p) => (1, p),
-        };
-        if !(val.is_finite() && val >= 0.0) {
-            return Err(MotionError::InvalidArgument {
-                what: format!("{what}: smoothing"),
-                message: format!("{val} must be finite and ≥ 0"),
-            });
-        }
-        let mut work = FitWork {
-            bwe: vec![0.0; (2 * self.m + 1) * self.n],
-            c: vec![0.0; self.n],
-            stat: [0.0; 7],
-        };
-        let criterion = |r: f64, work: &mut FitWork| self.splc(y, mode, val, r, work);
-        let mut r1;
-        if mode == 1 {
-            r1 = val;
-        } else {
-            // bracket the minimum by halving / doubling, then golden-section search on p
-            r1 = 1.0 / self.el;
-            let mut r2 = r1 * 2.0;
-            let mut gf2 = criterion(r2, &mut work);
-            let mut done = false;
-            loop {
-                let gf1 = criterion(r1, &mut work);
-                if gf1 > gf2 {
-                    break;
-                }
-                if work.stat[4] <= 0.0 {
-                    done = true;
-                    break;
-                }
-                r2 = r1;
-                gf2 = gf1;
-                r1 /= 2.0;
-            }
-            if !done {
-                let mut r3 = r2 * 2.0;
-                loop {
-                    let gf3 = criterion(r3, &mut work);
-                    if gf3 > gf2 {
-                        break;
-                    }
-                    // GCVSPL's bound 999999999999999.88, i.e. this binary64 value
-                    if work.stat[4] >= 999_999_999_999_999.9 {
-                        done = true;
-                        break;
-                    }
-                    // (GCVSPL also moves r2 up here; it is reset before it is read)
-                    gf2 = gf3;
-                    r3 *= 2.0;
-                }
-                if !done {
-                    const GOLDEN: f64 = 1.618033983;
-                    r2 = r3;
-                    let mut alpha = (r2 - r1) / GOLDEN;
-                    let mut r4 = r1 + alpha;
-                    r3 = r2 - alpha;
-                    let mut gf3 = criterion(r3, &mut work);
-                    let mut gf4 = criterion(r4, &mut work);
-                    loop {
-                        if gf3 <= gf4 {
-                            r2 = r4;
-                            let err = (r2 - r1) / (r1 + r2);
-                            if err * err + 1.0 == 1.0 || err <= 1e-6 {
-                                break;
-                            }
-                            r4 = r3;
-                            gf4 = gf3;
-                            alpha /= GOLDEN;
-                            r3 = r2 - alpha;
-                            gf3 = criterion(r3, &mut work);
-                        } else {
-                            r1 = r3;
-                            let err = (r2 - r1) / (r1 + r2);
-                            if err * err + 1.0 == 1.0 || err <= 1e-6 {
-                                break;
-                            }
-                            r3 = r4;
-                            gf3 = gf4;
-                            alpha /= GOLDEN;
-                            r4 = r1 + alpha;
-                            gf4 = criterion(r4, &mut work);
-                        }
-                    }
-                    r1 = (r1 + r2) / 2.0;
-                }
-            }
-        }
-        criterion(r1, &mut work);
-        Ok(GcvSpline {
-            half_order: self.m,
-            x: self.x.clone(),
-            coefficients: work.c,
-            smoothing_parameter: work.stat[4],
-            mean_squared_residual: work.stat[2],
-        })
+        Ok(())
     }
 
-    /// One evaluation of the criterion at smoothing parameter `p` (GCVSPL's SPLC): solves for
-    /// the coefficients and returns the criterion value.
-    fn splc(&self, y: &[f64], mode: i32, val: f64, p: f64, w: &mut FitWork) -> f64 {
+    /// The spline on these knots before its coefficients are filled in.
+    fn unfitted(&self) -> GcvSpline {
+        GcvSpline {
+            half_order: self.m,
+            x: self.x.clone(),
+            coefficients: vec![0.0; self.n],
+            smoothing_parameter: 0.0,
+            mean_squared_residual: 0.0,
+        }
+    }
+
+    /// Fits up to `L` checked columns `ys` into `out` (same length), with the band operations
+    /// specialised for the half order.
+    fn fit_group<const L: usize>(
+        &self,
+        ys: &[&[f64]],
+        smoothing: Smoothing,
+        out: &mut [GcvSpline],
+    ) {
+        match self.m {
+            1 => self.fit_lanes::<1, 3, 1, L>(ys, smoothing, out),
+            2 => self.fit_lanes::<2, 5, 3, L>(ys, smoothing, out),
+            3 => self.fit_lanes::<3, 7, 5, L>(ys, smoothing, out),
+            _ => self.fit_lanes::<4, 9, 7, L>(ys, smoothing, out),
+        }
+    }
+
+    /// GCVSPL's smoothing search (`W = 2M + 1`, `BW = 2M − 1` the band widths of E and B) for
+    /// up to `L` columns at once. Each round evaluates the criterion (GCVSPL's SPLC) at the
+    /// parameter the first unfinished column asks for, for every column asking for that same
+    /// parameter; per column the arithmetic, operation order included, is SPLC's.
+    fn fit_lanes<const M: usize, const W: usize, const BW: usize, const L: usize>(
+        &self,
+        ys: &[&[f64]],
+        smoothing: Smoothing,
+        out: &mut [GcvSpline],
+    ) {
+        debug_assert!(W == 2 * M + 1 && BW == 2 * M - 1 && ys.len() <= L);
+        let n = self.n;
+        let (b, _) = self.b.as_chunks::<BW>();
+        let (we, _) = self.we.as_chunks::<W>();
+        let mut y = vec![[0.0; L]; n];
+        for (j, col) in ys.iter().enumerate() {
+            for (row, &v) in y.iter_mut().zip(col.iter()) {
+                row[j] = v;
+            }
+        }
+        let mut c = vec![[0.0; L]; n];
+        let mut band = vec![[0.0; W]; n];
+        // with a zero error variance (OpenSim's setting) the criterion is the residual alone,
+        // and a given parameter needs no criterion: the trace is skipped
+        let needs_trace = match smoothing {
+            Smoothing::ErrorVariance(v) => v != 0.0,
+            Smoothing::Gcv => true,
+            Smoothing::Parameter(_) => false,
+        };
+        let mut searches: Vec<Search> =
+            ys.iter().map(|_| Search::new(smoothing, self.el)).collect();
+        while let Some(p) = searches.iter().find(|s| !s.finished()).map(|s| s.p) {
+            let (dp, reported) = self.bounded_parameter(p);
+            assemble::<M, W, BW>(&mut band, b, we, dp);
+            band_decompose::<M, W>(&mut band);
+            band_solve::<M, W, L>(&band, &y, &mut c);
+            let trn = if needs_trace {
+                band_trace_inverse::<M>(&self.we, band.as_flattened_mut(), n as isize) * dp
+                    / n as f64
+            } else {
+                f64::NAN
+            };
+            let esn = mean_squared_residual::<M, BW, L>(b, &y, &c);
+            for (j, (s, out)) in searches.iter_mut().zip(out.iter_mut()).enumerate() {
+                if s.finished() || s.p.to_bits() != p.to_bits() {
+                    continue;
+                }
+                if s.advance(criterion(smoothing, esn[j], trn), reported) {
+                    for (o, r) in out.coefficients.iter_mut().zip(&c) {
+                        *o = r[j];
+                    }
+                    out.smoothing_parameter = reported;
+                    out.mean_squared_residual = esn[j];
+                }
+            }
+        }
+    }
+
+    /// SPLC's clamp of the smoothing parameter to `[1e-15, 1e15] / ē`: the parameter used and
+    /// the one reported (0 at the lower bound).
+    fn bounded_parameter(&self, p: f64) -> (f64, f64) {
         const EPS: f64 = 1e-15;
-        let (m, n) = (self.m as isize, self.n as isize);
         let el = self.el;
-        let mut dp = p;
-        w.stat[4] = p;
+        let (mut dp, mut reported) = (p, p);
         let pel = p * el;
         if pel < EPS {
             dp = EPS / el;
-            w.stat[4] = 0.0;
+            reported = 0.0;
         }
         if pel * EPS > 1.0 {
             dp = 1.0 / (el * EPS);
-            w.stat[4] = dp;
+            reported = dp;
         }
-        // bwe = B + p·E on the band
-        for i in 1..=n {
-            let km = -(m.min(i - 1));
-            let kp = m.min(n - i);
-            for l in km..=kp {
-                let e = self.we[ew!(m, l, i)];
-                w.bwe[ew!(m, l, i)] = if l.abs() == m {
-                    dp * e
-                } else {
-                    self.b[bw!(m, l, i)] + dp * e
-                };
-            }
-        }
-        band_decompose(&mut w.bwe, m, n);
-        band_solve(&w.bwe, y, &mut w.c, m, n);
-        // with a zero error variance (OpenSim's setting) the criterion is the residual alone:
-        // the trace changes nothing the fit returns, so it is skipped
-        w.stat[3] = if mode == 3 && val == 0.0 {
-            f64::NAN
-        } else {
-            band_trace_inverse(&self.we, &mut w.bwe, m, n) * dp
-        };
-        let trn = w.stat[3] / n as f64;
-        // residual mean square
-        let mut esn = 0.0;
-        for i in 1..=n {
-            let mut dt = -y[(i - 1) as usize];
-            let km = -((m - 1).min(i - 1));
-            let kp = (m - 1).min(n - i);
-            for l in km..=kp {
-                dt += self.b[bw!(m, l, i)] * w.c[(i + l - 1) as usize];
-            }
-            esn += dt * dt;
-        }
-        esn /= n as f64;
-        w.stat[6] = esn / trn;
-        w.stat[1] = w.stat[6] / trn;
-        w.stat[2] = esn;
-        if mode == 3 {
-            w.stat[5] = if val == 0.0 {
-                esn
-            } else {
-                esn - val * (trn * 2.0 - 1.0)
-            };
-            w.stat[5]
-        } else {
-            w.stat[5] = w.stat[6] - esn;
-            if mode == 2 { w.stat[1] } else { 0.0 }
-        }
+        (dp, reported)
     }
 }
 
-struct FitWork {
-    bwe: Vec<f64>,
-    c: Vec<f64>,
-    /// GCVSPL's WK(1..6): GCV value, mean squared residual, trace, p, criterion, variance.
-    stat: [f64; 7],
+fn check_smoothing(smoothing: Smoothing, what: &str) -> Result<()> {
+    let val = match smoothing {
+        Smoothing::ErrorVariance(v) | Smoothing::Parameter(v) => v,
+        Smoothing::Gcv => 0.0,
+    };
+    if !(val.is_finite() && val >= 0.0) {
+        return Err(MotionError::InvalidArgument {
+            what: format!("{what}: smoothing"),
+            message: format!("{val} must be finite and ≥ 0"),
+        });
+    }
+    Ok(())
+}
+
+/// SPLC's criterion from the mean squared residual `esn` and `trn = p·tr(E (B + p·E)⁻¹) / n`.
+fn criterion(smoothing: Smoothing, esn: f64, trn: f64) -> f64 {
+    match smoothing {
+        Smoothing::ErrorVariance(v) => {
+            if v == 0.0 {
+                esn
+            } else {
+                esn - v * (trn * 2.0 - 1.0)
+            }
+        }
+        Smoothing::Gcv => esn / trn / trn,
+        Smoothing::Parameter(_) => 0.0,
+    }
+}
+
+/// Where GCVSPL's search for the smoothing parameter stands: a bracket by halving / doubling,
+/// then golden-section search. A state machine, so that columns can be searched side by side;
+/// the steps and comparisons are GCVSPL's.
+#[derive(Debug, Clone, Copy)]
+struct Search {
+    phase: Phase,
+    /// The parameter of the evaluation asked for.
+    p: f64,
+    r1: f64,
+    r2: f64,
+    r3: f64,
+    r4: f64,
+    alpha: f64,
+    gf2: f64,
+    gf3: f64,
+    gf4: f64,
+}
+
+/// What the evaluation at [`Search::p`] is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// The upper end `2/ē` of the first bracket.
+    Start,
+    /// Halving `r1`.
+    Halve,
+    /// Doubling `r3`.
+    Double,
+    /// The first interior point `r3` of the golden section.
+    FirstR3,
+    /// The first interior point `r4`.
+    FirstR4,
+    /// A new `r3`.
+    R3,
+    /// A new `r4`.
+    R4,
+    /// The fit at the chosen parameter.
+    Fit,
+    /// The last evaluation was the fit.
+    Finished,
+}
+
+impl Search {
+    const GOLDEN: f64 = 1.618033983;
+
+    fn new(smoothing: Smoothing, el: f64) -> Self {
+        let mut s = Search {
+            phase: Phase::Start,
+            p: 0.0,
+            r1: 1.0 / el,
+            r2: 0.0,
+            r3: 0.0,
+            r4: 0.0,
+            alpha: 0.0,
+            gf2: 0.0,
+            gf3: 0.0,
+            gf4: 0.0,
+        };
+        if let Smoothing::Parameter(p) = smoothing {
+            s.ask(Phase::Fit, p);
+        } else {
+            s.r2 = s.r1 * 2.0;
+            s.ask(Phase::Start, s.r2);
+        }
+        s
+    }
+
+    fn finished(&self) -> bool {
+        self.phase == Phase::Finished
+    }
+
+    fn ask(&mut self, phase: Phase, p: f64) -> bool {
+        self.phase = phase;
+        self.p = p;
+        false
+    }
+
+    /// Fits at `p`; the evaluation just made is that fit if it was at `p` (the result is the
+    /// same bits).
+    fn fit_at(&mut self, p: f64) -> bool {
+        if p.to_bits() == self.p.to_bits() {
+            self.phase = Phase::Finished;
+            true
+        } else {
+            self.ask(Phase::Fit, p)
+        }
+    }
+
+    /// Takes the criterion `gf` and the reported parameter of the evaluation at [`Search::p`];
+    /// true when that evaluation is the fit.
+    fn advance(&mut self, gf: f64, reported: f64) -> bool {
+        match self.phase {
+            Phase::Start => {
+                self.gf2 = gf;
+                self.ask(Phase::Halve, self.r1)
+            }
+            Phase::Halve => {
+                if gf > self.gf2 {
+                    self.r3 = self.r2 * 2.0;
+                    self.ask(Phase::Double, self.r3)
+                } else if reported <= 0.0 {
+                    self.fit_at(self.r1)
+                } else {
+                    self.r2 = self.r1;
+                    self.gf2 = gf;
+                    self.r1 /= 2.0;
+                    self.ask(Phase::Halve, self.r1)
+                }
+            }
+            Phase::Double => {
+                if gf > self.gf2 {
+                    self.r2 = self.r3;
+                    self.alpha = (self.r2 - self.r1) / Self::GOLDEN;
+                    self.r4 = self.r1 + self.alpha;
+                    self.r3 = self.r2 - self.alpha;
+                    self.ask(Phase::FirstR3, self.r3)
+                // GCVSPL's bound 999999999999999.88, i.e. this binary64 value
+                } else if reported >= 999_999_999_999_999.9 {
+                    self.fit_at(self.r1)
+                } else {
+                    // (GCVSPL also moves r2 up here; it is reset before it is read)
+                    self.gf2 = gf;
+                    self.r3 *= 2.0;
+                    self.ask(Phase::Double, self.r3)
+                }
+            }
+            Phase::FirstR3 => {
+                self.gf3 = gf;
+                self.ask(Phase::FirstR4, self.r4)
+            }
+            Phase::FirstR4 | Phase::R4 => {
+                self.gf4 = gf;
+                self.golden_step()
+            }
+            Phase::R3 => {
+                self.gf3 = gf;
+                self.golden_step()
+            }
+            Phase::Fit | Phase::Finished => {
+                self.phase = Phase::Finished;
+                true
+            }
+        }
+    }
+
+    fn golden_step(&mut self) -> bool {
+        let converged = |r1: f64, r2: f64| {
+            let err = (r2 - r1) / (r1 + r2);
+            err * err + 1.0 == 1.0 || err <= 1e-6
+        };
+        if self.gf3 <= self.gf4 {
+            self.r2 = self.r4;
+            if converged(self.r1, self.r2) {
+                return self.fit_at((self.r1 + self.r2) / 2.0);
+            }
+            self.r4 = self.r3;
+            self.gf4 = self.gf3;
+            self.alpha /= Self::GOLDEN;
+            self.r3 = self.r2 - self.alpha;
+            self.ask(Phase::R3, self.r3)
+        } else {
+            self.r1 = self.r3;
+            if converged(self.r1, self.r2) {
+                return self.fit_at((self.r1 + self.r2) / 2.0);
+            }
+            self.r3 = self.r4;
+            self.gf3 = self.gf4;
+            self.alpha /= Self::GOLDEN;
+            self.r4 = self.r1 + self.alpha;
+            self.ask(Phase::R4, self.r4)
+        }
+    }
 }
 
 /// The local basis at the knots (GCVSPL's BASIS): B(−m+1..m−1, n) and its mean |entry|.
@@ -500,62 +667,183 @@ fn penalty(m: usize, xs: &[f64], w: &[f64]) -> (Vec<f64>, f64) {
     (we, el / n as f64)
 }
 
-/// In-place LU decomposition of a band matrix E(−m..m, n) without pivoting (GCVSPL's BANDET).
-fn band_decompose(e: &mut [f64], m: isize, n: isize) {
-    for i in 1..=n {
-        let mut di = e[ew!(m, 0, i)];
-        let mi = m.min(i - 1);
-        if mi >= 1 {
-            for k in 1..=mi {
-                di -= e[ew!(m, -k, i)] * e[ew!(m, k, i - k)];
-            }
-            e[ew!(m, 0, i)] = di;
+/// `B + p·E` on the band, row `i` of `band` holding E(−M..M, i) (`W = 2M + 1`, `BW = 2M − 1`).
+/// The entries outside the matrix are 0 in both `b` and `we`, and so here.
+fn assemble<const M: usize, const W: usize, const BW: usize>(
+    band: &mut [[f64; W]],
+    b: &[[f64; BW]],
+    we: &[[f64; W]],
+    dp: f64,
+) {
+    for ((row, b), e) in band.iter_mut().zip(b).zip(we) {
+        row[0] = dp * e[0];
+        for l in 1..W - 1 {
+            row[l] = b[l - 1] + dp * e[l];
         }
-        let lm = m.min(n - i);
-        if lm >= 1 {
-            for l in 1..=lm {
-                let mut dl = e[ew!(m, -l, i + l)];
-                let km = (m - l).min(i - 1);
-                if km >= 1 {
-                    let mut du = e[ew!(m, l, i)];
-                    for k in 1..=km {
-                        du -= e[ew!(m, -k, i)] * e[ew!(m, l + k, i - k)];
-                        dl -= e[ew!(m, -l - k, l + i)] * e[ew!(m, k, i - k)];
-                    }
-                    e[ew!(m, l, i)] = du;
-                }
-                e[ew!(m, -l, i + l)] = dl / di;
-            }
+        row[W - 1] = dp * e[W - 1];
+    }
+}
+
+/// In-place LU decomposition of a band matrix E(−M..M, n) without pivoting (GCVSPL's BANDET).
+fn band_decompose<const M: usize, const W: usize>(e: &mut [[f64; W]]) {
+    let n = e.len();
+    for i in 0..n {
+        let (mi, lm) = (M.min(i), M.min(n - 1 - i));
+        if mi == M && lm == M {
+            // away from the ends: the loop bounds are constants
+            decompose_row::<M, W>(e, i, M, M);
+        } else {
+            decompose_row::<M, W>(e, i, mi, lm);
         }
     }
 }
 
-/// Solves `E c = y` with the decomposed band matrix (GCVSPL's BANSOL).
-fn band_solve(e: &[f64], y: &[f64], c: &mut [f64], m: isize, n: isize) {
-    let cu = |i: isize| (i - 1) as usize;
+/// Row `i` (0-based) of [`band_decompose`], `mi` = min(M, i), `lm` = min(M, n − 1 − i).
+#[inline(always)]
+fn decompose_row<const M: usize, const W: usize>(
+    e: &mut [[f64; W]],
+    i: usize,
+    mi: usize,
+    lm: usize,
+) {
+    let mut di = e[i][M];
+    for k in 1..=mi {
+        di -= e[i][M - k] * e[i - k][M + k];
+    }
+    e[i][M] = di;
+    for l in 1..=lm {
+        let mut dl = e[i + l][M - l];
+        let km = (M - l).min(mi);
+        if km >= 1 {
+            let mut du = e[i][M + l];
+            for k in 1..=km {
+                du -= e[i][M - k] * e[i - k][M + l + k];
+                dl -= e[i + l][M - l - k] * e[i - k][M + k];
+            }
+            e[i][M + l] = du;
+        }
+        e[i + l][M - l] = dl / di;
+    }
+}
+
+/// Solves `E c = y` with the decomposed band matrix for `L` right-hand sides at once
+/// (GCVSPL's BANSOL per column).
+fn band_solve<const M: usize, const W: usize, const L: usize>(
+    e: &[[f64; W]],
+    y: &[[f64; L]],
+    c: &mut [[f64; L]],
+) {
+    let n = e.len();
     c[0] = y[0];
-    for i in 2..=n {
-        let mi = m.min(i - 1);
-        let mut d = y[cu(i)];
-        for l in 1..=mi {
-            d -= e[ew!(m, -l, i)] * c[cu(i - l)];
+    for i in 1..n {
+        if i >= M {
+            forward_row::<M, W, L>(e, y, c, i, M);
+        } else {
+            forward_row::<M, W, L>(e, y, c, i, i);
         }
-        c[cu(i)] = d;
     }
-    c[cu(n)] /= e[ew!(m, 0, n)];
-    for i in (1..n).rev() {
-        let mi = m.min(n - i);
-        let mut d = c[cu(i)];
-        for l in 1..=mi {
-            d -= e[ew!(m, l, i)] * c[cu(i + l)];
+    let d = e[n - 1][M];
+    for v in &mut c[n - 1] {
+        *v /= d;
+    }
+    for i in (0..n - 1).rev() {
+        if n - 1 - i >= M {
+            backward_row::<M, W, L>(e, c, i, M);
+        } else {
+            backward_row::<M, W, L>(e, c, i, n - 1 - i);
         }
-        c[cu(i)] = d / e[ew!(m, 0, i)];
     }
 }
 
-/// Central band of the inverse of the decomposed matrix `e` (overwritten) and
+/// Forward substitution for row `i`, `mi` = min(M, i).
+#[inline(always)]
+fn forward_row<const M: usize, const W: usize, const L: usize>(
+    e: &[[f64; W]],
+    y: &[[f64; L]],
+    c: &mut [[f64; L]],
+    i: usize,
+    mi: usize,
+) {
+    let mut d = y[i];
+    for l in 1..=mi {
+        let (f, cl) = (e[i][M - l], c[i - l]);
+        for (d, cl) in d.iter_mut().zip(cl) {
+            *d -= f * cl;
+        }
+    }
+    c[i] = d;
+}
+
+/// Back substitution for row `i`, `mi` = min(M, n − 1 − i).
+#[inline(always)]
+fn backward_row<const M: usize, const W: usize, const L: usize>(
+    e: &[[f64; W]],
+    c: &mut [[f64; L]],
+    i: usize,
+    mi: usize,
+) {
+    let mut d = c[i];
+    for l in 1..=mi {
+        let (f, cl) = (e[i][M + l], c[i + l]);
+        for (d, cl) in d.iter_mut().zip(cl) {
+            *d -= f * cl;
+        }
+    }
+    let p = e[i][M];
+    for (c, d) in c[i].iter_mut().zip(d) {
+        *c = d / p;
+    }
+}
+
+/// `Σ (yᵢ − s(xᵢ))² / n` per column, `s(xᵢ) = Σₗ B(l, i) c_{i+l}` (SPLC's residual).
+fn mean_squared_residual<const M: usize, const BW: usize, const L: usize>(
+    b: &[[f64; BW]],
+    y: &[[f64; L]],
+    c: &[[f64; L]],
+) -> [f64; L] {
+    let n = b.len();
+    let mut esn = [0.0; L];
+    for i in 0..n {
+        let (km, kp) = ((M - 1).min(i), (M - 1).min(n - 1 - i));
+        if km == M - 1 && kp == M - 1 {
+            residual_row::<M, BW, L>(b, y, c, &mut esn, i, M - 1, M - 1);
+        } else {
+            residual_row::<M, BW, L>(b, y, c, &mut esn, i, km, kp);
+        }
+    }
+    for v in &mut esn {
+        *v /= n as f64;
+    }
+    esn
+}
+
+/// Row `i` of [`mean_squared_residual`], the basis band clipped to `i − km ..= i + kp`.
+#[inline(always)]
+fn residual_row<const M: usize, const BW: usize, const L: usize>(
+    b: &[[f64; BW]],
+    y: &[[f64; L]],
+    c: &[[f64; L]],
+    esn: &mut [f64; L],
+    i: usize,
+    km: usize,
+    kp: usize,
+) {
+    let mut dt = y[i].map(|v| -v);
+    for k in (i - km)..=(i + kp) {
+        let (f, ck) = (b[i][k + M - 1 - i], c[k]);
+        for (dt, ck) in dt.iter_mut().zip(ck) {
+            *dt += f * ck;
+        }
+    }
+    for (s, dt) in esn.iter_mut().zip(dt) {
+        *s += dt * dt;
+    }
+}
+
+/// Central band of the inverse of the decomposed matrix `e` (flat, overwritten) and
 /// `trace(B·E⁻¹)` with `b` = the penalty band (GCVSPL's TRINV).
-fn band_trace_inverse(b: &[f64], e: &mut [f64], m: isize, n: isize) -> f64 {
+fn band_trace_inverse<const M: usize>(b: &[f64], e: &mut [f64], n: isize) -> f64 {
+    let m = M as isize;
     e[ew!(m, 0, n)] = 1.0 / e[ew!(m, 0, n)];
     for i in (1..n).rev() {
         let mi = m.min(n - i);
@@ -762,22 +1050,13 @@ impl GcvSplineSet {
     pub fn fit(degree: usize, storage: &super::Storage) -> Result<Self> {
         let what = format!("table `{}`", storage.name());
         let basis = GcvBasis::new(degree, storage.time(), &what)?;
-        // columns are independent: fit them in parallel (the smoothing search evaluates the
-        // criterion 30–90 times per column)
-        use rayon::prelude::*;
-        let splines = storage
-            .labels()
-            .par_iter()
-            .enumerate()
-            .map(|(j, label)| {
-                let y: Vec<f64> = storage.column(j).collect();
-                basis.fit(
-                    &y,
-                    Smoothing::ErrorVariance(0.0),
-                    &format!("{what} column `{label}`"),
-                )
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let columns: Vec<Vec<f64>> = (0..storage.ncol())
+            .map(|j| storage.column(j).collect())
+            .collect();
+        let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+        let splines = basis.fit_columns(&columns, Smoothing::ErrorVariance(0.0), |j| {
+            format!("{what} column `{}`", storage.labels()[j])
+        })?;
         Ok(GcvSplineSet {
             labels: storage.labels().to_vec(),
             splines,
