@@ -225,7 +225,7 @@ pub struct TensionOptions {
     /// Torque slack above which a frame is listed as not reachable by the wires (N·m or N).
     /// Default 1e-6.
     pub slack_tolerance: f64,
-    /// Interior-point settings.
+    /// Interior-point settings (default: clarabel's, without iterative refinement).
     pub solver: SolverSettings,
 }
 
@@ -245,7 +245,12 @@ impl Default for TensionOptions {
             objective: TensionObjective::Linear,
             on_bad_frame: BadFrame::Fail,
             slack_tolerance: 1e-6,
-            solver: SolverSettings::default(),
+            // no iterative refinement: clarabel certifies its tolerances on the true residuals
+            // either way, and the KKT solves are most of the LP's time
+            solver: SolverSettings {
+                refinement_max_iter: 0,
+                ..SolverSettings::default()
+            },
         }
     }
 }
