@@ -103,5 +103,54 @@ fn gcv_splines(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paths, static_optimization, gcv_splines);
+/// Study B's tension inverse dynamics (`musculoskeletal::tensions`, contact QP + relaxed LP) on
+/// the full-body model driven by walk3d, every 50th frame (27 frames, so a sample is a few
+/// seconds), at the model's size (520 wires) and scaled to the paper's 1190 wires by splitting
+/// the 335 strongest muscles into three strands each (F₀/3 per strand, same path):
+/// 520 − 335 + 3·335 = 1190.
+fn tensions(c: &mut Criterion) {
+    use musculoskeletal::motion::Storage;
+    use musculoskeletal::tensions::{TensionOptions, tension_analysis};
+    let full = Model::import(format!(
+        "{ROOT}assets/opensim/fullbody/cyclistFullBodyMuscle.osim"
+    ))
+    .unwrap();
+    let mut desc = full.description().clone();
+    let mut order: Vec<usize> = (0..desc.muscles.len()).collect();
+    let f0 = |m: &musculoskeletal::osim::MuscleDescription| m.spec.parameters.max_isometric_force;
+    order.sort_by(|&a, &b| f0(&desc.muscles[b]).total_cmp(&f0(&desc.muscles[a])));
+    for &m in &order[..335] {
+        let base = desc.muscles[m].clone();
+        desc.muscles[m].spec.parameters.max_isometric_force /= 3.0;
+        for k in 2..=3 {
+            let mut strand = base.clone();
+            strand.name = format!("{}_strand{k}", base.name);
+            strand.spec.name = strand.name.clone();
+            strand.spec.parameters.max_isometric_force /= 3.0;
+            desc.muscles.push(strand);
+        }
+    }
+    let split = Model::new(desc).unwrap();
+    assert_eq!(split.nmuscle(), 1190);
+    let motion =
+        Storage::from_file(format!("{ROOT}assets/opensim/walk3d/coordinates.sto")).unwrap();
+    let options = TensionOptions {
+        step_interval: 50,
+        ..TensionOptions::default()
+    };
+    let mut g = c.benchmark_group("tensions_fullbody_walk3d_27_frames");
+    g.sample_size(10);
+    for (name, model) in [("520_wires", &full), ("1190_wires", &split)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                tension_analysis(model, &motion, None, &options, &|_| {})
+                    .unwrap()
+                    .max_slack
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paths, static_optimization, gcv_splines, tensions);
 criterion_main!(benches);

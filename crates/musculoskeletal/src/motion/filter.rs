@@ -354,16 +354,10 @@ pub(crate) fn cubic_splines(
 ) -> Result<Vec<super::gcv_spline::GcvSpline>> {
     let what = format!("table `{}`", table.name());
     let basis = GcvBasis::new(3, table.time(), &what)?;
-    use rayon::prelude::*;
-    columns
-        .par_iter()
-        .map(|&j| {
-            let y: Vec<f64> = table.column(j).collect();
-            basis.fit(
-                &y,
-                Smoothing::ErrorVariance(0.0),
-                &format!("{what} column `{}`", table.labels()[j]),
-            )
-        })
-        .collect()
+    let data: Vec<Vec<f64>> = columns.iter().map(|&j| table.column(j).collect()).collect();
+    let refs: Vec<&[f64]> = data.iter().map(Vec::as_slice).collect();
+    // columns four at a time, sharing the band decompositions (as GcvSplineSet::fit)
+    basis.fit_columns(&refs, Smoothing::ErrorVariance(0.0), |k| {
+        format!("{what} column `{}`", table.labels()[columns[k]])
+    })
 }
