@@ -41,7 +41,7 @@ use crate::osim::ActuatorDescription;
 use crate::paths::PathData;
 use crate::tools::{CoordinateMap, LoadsAt};
 
-pub use crate::tools::BadFrame;
+pub use crate::tools::{BadFrame, SkippedFrame};
 
 /// Options of [`static_optimization`], with OpenSim's defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -75,15 +75,6 @@ impl Default for StaticOptimizationOptions {
             solver: SolverSettings::default(),
         }
     }
-}
-
-/// A frame left out of the output ([`BadFrame::Skip`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SkippedFrame {
-    /// Frame time (s).
-    pub time: f64,
-    /// Why it could not be solved.
-    pub reason: String,
 }
 
 /// Output of [`static_optimization`], in OpenSim's layouts.
@@ -404,22 +395,16 @@ pub fn static_optimization(
                 force.extend(f);
                 max_torque_error = max_torque_error.max(e);
             }
-            Err(s) => match options.on_bad_frame {
-                BadFrame::Fail => {
-                    return Err(MusculoskeletalError::InvalidInput {
-                        what: format!("static optimisation frame t = {}", s.time),
-                        message: s.reason,
-                    });
-                }
-                BadFrame::Skip => skipped.push(s),
-            },
+            Err(s) => options
+                .on_bad_frame
+                .apply("static optimisation", s, &mut skipped)?,
         }
     }
     if times.is_empty() {
-        return Err(MusculoskeletalError::InvalidInput {
-            what: "static optimisation".into(),
-            message: format!("no frame could be solved ({} skipped)", skipped.len()),
-        });
+        return Err(crate::tools::nothing_solved(
+            "static optimisation",
+            &skipped,
+        ));
     }
     let labels: Vec<String> = muscles
         .iter()

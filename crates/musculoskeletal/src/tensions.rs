@@ -33,6 +33,7 @@ use crate::error::{MusculoskeletalError, Result};
 use crate::model::Model;
 use crate::motion::{ProcessedCoordinates, Storage};
 use crate::paths::PathData;
+pub use crate::tools::SkippedFrame;
 use crate::tools::{BadFrame, CoordinateMap, LoadsAt};
 
 /// A candidate ground-contact point fixed on a body.
@@ -279,15 +280,6 @@ pub struct SlackFrame {
     pub time: f64,
     /// Coordinates with slack above the tolerance, with the slack (N·m or N).
     pub coordinates: Vec<(String, f64)>,
-}
-
-/// A frame left out of the output ([`BadFrame::Skip`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SkippedFrame {
-    /// Frame time (s).
-    pub time: f64,
-    /// Why it could not be solved.
-    pub reason: String,
 }
 
 /// Output of [`tension_analysis`].
@@ -683,22 +675,11 @@ pub fn tension_analysis(
                 con.extend(s.contact);
                 mea.extend(s.measured);
             }
-            Err(s) => match options.on_bad_frame {
-                BadFrame::Fail => {
-                    return Err(MusculoskeletalError::InvalidInput {
-                        what: format!("tension frame t = {}", s.time),
-                        message: s.reason,
-                    });
-                }
-                BadFrame::Skip => skipped.push(s),
-            },
+            Err(s) => options.on_bad_frame.apply("tension", s, &mut skipped)?,
         }
     }
     if out_t.is_empty() {
-        return Err(MusculoskeletalError::InvalidInput {
-            what: "tension analysis".into(),
-            message: format!("no frame could be solved ({} skipped)", skipped.len()),
-        });
+        return Err(crate::tools::nothing_solved("tension analysis", &skipped));
     }
     let name = |m: usize| model.description().muscles[m].name.clone();
     let coord = |k: usize| model.coordinates()[k].name.clone();

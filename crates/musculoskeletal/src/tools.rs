@@ -45,6 +45,48 @@ impl std::fmt::Display for BadFrame {
     }
 }
 
+/// A frame left out of a tool's output ([`BadFrame::Skip`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkippedFrame {
+    /// Frame time (s).
+    pub time: f64,
+    /// Why it could not be solved.
+    pub reason: String,
+}
+
+impl BadFrame {
+    /// Applies the policy to a frame `tool` could not solve: an error naming the tool and the
+    /// frame's time ([`BadFrame::Fail`]), or the frame listed in `skipped`.
+    ///
+    /// # Errors
+    /// [`MusculoskeletalError::InvalidInput`] with [`BadFrame::Fail`].
+    pub fn apply(
+        self,
+        tool: &str,
+        frame: SkippedFrame,
+        skipped: &mut Vec<SkippedFrame>,
+    ) -> Result<()> {
+        match self {
+            BadFrame::Fail => Err(MusculoskeletalError::InvalidInput {
+                what: format!("{tool} frame t = {}", frame.time),
+                message: frame.reason,
+            }),
+            BadFrame::Skip => {
+                skipped.push(frame);
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The error of a tool that solved no frame.
+pub(crate) fn nothing_solved(tool: &str, skipped: &[SkippedFrame]) -> MusculoskeletalError {
+    MusculoskeletalError::InvalidInput {
+        what: tool.into(),
+        message: format!("no frame could be solved ({} skipped)", skipped.len()),
+    }
+}
+
 /// Which motion column feeds each model coordinate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoordinateMap {
