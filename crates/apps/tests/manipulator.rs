@@ -20,13 +20,9 @@ fn bundled(name: &str) -> (ManipulatorConfig, String) {
 }
 
 fn col(run: &apps::manipulator::ConfigRun, name: &str) -> Vec<f64> {
-    let i = run
-        .histories
-        .columns
-        .iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("column {name}"));
-    run.histories.rows.iter().map(|r| r[i]).collect()
+    run.histories
+        .column(name)
+        .unwrap_or_else(|| panic!("column {name}"))
 }
 
 fn perp(a: f64) -> Vector2<f64> {

@@ -45,13 +45,9 @@ fn sflm() -> (ManipulatorConfig, String) {
 }
 
 fn col(run: &ConfigRun, name: &str) -> Vec<f64> {
-    let i = run
-        .histories
-        .columns
-        .iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("column {name}"));
-    run.histories.rows.iter().map(|r| r[i]).collect()
+    run.histories
+        .column(name)
+        .unwrap_or_else(|| panic!("column {name}"))
 }
 
 /// Length of the polyline through the fixture's end-effector positions (m).

@@ -814,6 +814,9 @@ pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
     }
 }
 
+/// One foot's loaded contact points, their forces (N) and normal forces (N), in one frame.
+type FootLoad = (Vec<ContactPoint>, Vec<[f64; 3]>, Vec<f64>);
+
 /// Solves one frame.
 fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
     let model = s.model;
@@ -871,11 +874,7 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
                 which.push(i);
             }
         }
-        let mut foot_force = vec![[0.0; 3]; s.feet.len()];
-        let mut foot_moment = vec![[0.0; 3]; s.feet.len()];
-        let mut foot_points: Vec<Vec<(Vector3<f64>, Vector3<f64>)>> =
-            vec![Vec::new(); s.feet.len()];
-        let mut foot_normal = vec![0.0; s.feet.len()];
+        let mut foot_points: Vec<FootLoad> = vec![FootLoad::default(); s.feet.len()];
         let mut root_residual = vec![0.0; s.root.len()];
         let tau_root: Vec<f64> = s.root.iter().map(|&k| tau[k]).collect();
         if points.is_empty() {
@@ -907,7 +906,7 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
                     rows[r * 3 * k + col] = w.g[col][kr];
                 }
             }
-            let mut cm = ContactModel::new(points.clone());
+            let mut cm = ContactModel::new(points);
             cm.friction = c.friction_model;
             let frame = ContactFrame {
                 root_rows: rows,
@@ -930,28 +929,27 @@ fn solve_frame(s: &Shared<'_>, t: f64, w: &mut Work) -> Result<Solved> {
                 }
             }
             for (n, f) in sol.forces.iter().enumerate() {
-                let fi = s.point_foot[which[n]];
-                let p = points[n].position;
-                for a in 0..3 {
-                    foot_force[fi][a] += f[a];
-                    foot_moment[fi][a] += p[a] * sol.normal_forces[n];
-                }
-                foot_normal[fi] += sol.normal_forces[n];
-                foot_points[fi].push((Vector3::from(p), Vector3::from(*f)));
+                let foot = &mut foot_points[s.point_foot[which[n]]];
+                foot.0.push(cm.points[n].clone());
+                foot.1.push(*f);
+                foot.2.push(sol.normal_forces[n]);
             }
         }
-        for fi in 0..s.feet.len() {
-            contact_out.extend(foot_force[fi]);
-            let cop = if foot_normal[fi] > 1e-9 {
-                Vector3::from(foot_moment[fi]) / foot_normal[fi]
+        for (points, forces, normals) in &foot_points {
+            let force: Vector3<f64> = forces.iter().map(|f| Vector3::from(*f)).sum();
+            contact_out.extend(force.iter());
+            let cop = if normals.iter().sum::<f64>() > 1e-9 {
+                optim::center_of_pressure(points, normals)
+                    .map_or_else(Vector3::zeros, Vector3::from)
             } else {
                 Vector3::zeros()
             };
             contact_out.extend(cop.iter());
             // the free moment about the CoP, as in an OpenSim ground-reaction file
-            let torque: Vector3<f64> = foot_points[fi]
+            let torque: Vector3<f64> = points
                 .iter()
-                .map(|(p, f)| (p - cop).cross(f))
+                .zip(forces)
+                .map(|(p, f)| (Vector3::from(p.position) - cop).cross(&Vector3::from(*f)))
                 .sum();
             contact_out.extend(torque.iter());
         }

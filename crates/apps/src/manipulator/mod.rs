@@ -566,13 +566,8 @@ pub fn run(configs: &[PathBuf], out: &Path, quiet: bool) -> Result<ManipulatorRe
     Ok(results)
 }
 
-fn column(t: &Table, name: &str) -> Option<Vec<f64>> {
-    let i = t.columns.iter().position(|c| c == name)?;
-    Some(t.rows.iter().map(|r| r[i]).collect())
-}
-
 fn time(t: &Table) -> Vec<f64> {
-    column(t, "t (s)").unwrap_or_default()
+    t.column("t (s)").unwrap_or_default()
 }
 
 /// Writes the CSV/.sto histories, JSON summary, plots and `index.html`.
@@ -614,7 +609,7 @@ fn overlay(
 ) -> LinePlot {
     let mut plot = LinePlot::new(title, "t (s)", y_label);
     for (k, r) in results.configs.iter().enumerate() {
-        if let Some(y) = column(&r.histories, name) {
+        if let Some(y) = r.histories.column(name) {
             plot.series.push(
                 Series::line(
                     &r.summary.name,
@@ -820,12 +815,12 @@ pub fn report_section(results: &ManipulatorResults) -> Result<HtmlSection> {
     for (k, r) in results.configs.iter().enumerate() {
         let h = &r.histories;
         if let (Some(x), Some(y), Some(rx), Some(ry)) = (
-            column(h, "end effector x (m)"),
-            column(h, "end effector y (m)"),
-            column(h, "reference x (m)"),
-            column(h, "reference y (m)"),
+            h.column("end effector x (m)"),
+            h.column("end effector y (m)"),
+            h.column("reference x (m)"),
+            h.column("reference y (m)"),
         ) {
-            let px = column(h, "platform x (m)").unwrap_or_default();
+            let px = h.column("platform x (m)").unwrap_or_default();
             let xs: Vec<f64> = x.iter().zip(&px).map(|(a, b)| a - b).collect();
             traj.series
                 .push(Series::line(&r.summary.name, xs, y.clone()).with_colour(k));

@@ -90,6 +90,12 @@ impl Table {
         Ok(Self { columns, rows })
     }
 
+    /// The values of the column named `name`, if there is one.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+
     /// Comma-separated values with a header line; numbers in Rust's shortest round-trip
     /// form (`NaN`/`inf` written as such).
     pub fn to_csv(&self) -> String {
