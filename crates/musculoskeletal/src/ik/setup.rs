@@ -8,6 +8,7 @@ use roxmltree::Node;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{MusculoskeletalError, Result};
+use crate::motion::xml::dir_of;
 use crate::xml::{self, Ctx, child, elements};
 
 /// An `IKMarkerTask`: track the experimental marker of this name with this weight.
@@ -254,13 +255,6 @@ fn top<'a, 'i>(cx: &Ctx<'a, 'i>, tag: &str) -> Result<Node<'a, 'i>> {
         );
         cx.err(root, format!("no <{tag}> element (found <{found}>)"))
     })
-}
-
-fn dir_of(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
 }
 
 impl InverseKinematicsSetup {

@@ -26,7 +26,7 @@ mod gcv_spline;
 mod setup;
 mod storage;
 mod trc;
-mod xml;
+pub(crate) mod xml;
 
 pub use error::{MotionError, Result};
 pub use external_loads::{ExternalForceSpec, ExternalForceValue, ExternalLoads, ExternalLoadsData};
