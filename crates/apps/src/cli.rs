@@ -181,7 +181,7 @@ pub enum Command {
     },
     /// Study A: the extraocular muscles and the eyeball on SO(3) (UPAT eye model).
     Eye {
-        /// Eye model as `EyeModel` JSON (default: the bundled UPAT v3 description).
+        /// Eye model: an OpenSim `.osim` file or `EyeModel` JSON (default: the bundled UPAT v4 `.osim`).
         #[arg(long)]
         model: Option<PathBuf>,
         /// Output directory.

@@ -1,9 +1,10 @@
 //! Study A: the extraocular muscle–eyeball system on SO(3) (`sinew eye`).
 //!
 //! Pipeline ([`run`]):
-//! 1. the eye model ([`EyeModel`], from the JSON that `scripts/reference/eye_model.py` writes
-//!    from the UPAT `.osim` with OpenSim; bundled: UPAT v3, whose geometry and muscles equal
-//!    v4's) is validated into an [`EyePlant`];
+//! 1. the eye model ([`EyeModel`], read from an OpenSim `.osim` by [`EyeModel::from_osim`] —
+//!    bundled: UPAT v4 — or from its JSON form) is validated into an [`EyePlant`]; the reader
+//!    is tested against UPAT v3 as OpenSim 4.6 itself reads it (every number within 1e-16
+//!    relative), and v4 reads identically to v3;
 //! 2. each muscle's path origin → pulley → insertion wraps the 12 mm globe by the
 //!    closed-form geodesic of [`wrapping::solve_path`] (exact gradients);
 //! 3. moment arms −∂L/∂q over the horizontal, vertical, oblique and torsional gaze grids;
@@ -38,6 +39,7 @@
 pub mod dynamics;
 pub mod model;
 pub mod motion;
+mod osim;
 mod output;
 
 use std::path::PathBuf;
@@ -57,7 +59,17 @@ pub use output::EyeReport;
 
 use crate::report::HtmlSection;
 
-/// The bundled eye model: UPAT v3 as read by OpenSim 4.6 (`assets/reference/eye/upat_v3_model.json`).
+/// The bundled eye model file, UPAT v4 (`assets/eye/upat/UPAT_Eye_Model_Passive_Pulleys_v4.osim`),
+/// which [`run`] reads through [`EyeModel::from_osim_str`] unless given another model.
+pub const BUNDLED_MODEL_OSIM: &str =
+    include_str!("../../../../assets/eye/upat/UPAT_Eye_Model_Passive_Pulleys_v4.osim");
+
+/// Name of the bundled model file in messages.
+const BUNDLED_MODEL_NAME: &str = "bundled UPAT_Eye_Model_Passive_Pulleys_v4.osim";
+
+/// UPAT v3 as OpenSim 4.6 reads it (`assets/reference/eye/upat_v3_model.json`, written by
+/// `scripts/reference/eye_model.py`): the reference the `.osim` reader is tested against
+/// (v4's geometry and muscles equal v3's).
 pub const BUNDLED_MODEL_JSON: &str =
     include_str!("../../../../assets/reference/eye/upat_v3_model.json");
 
@@ -172,7 +184,8 @@ pub type Progress<'a> = &'a (dyn Fn(&str, f64) + Sync);
 
 /// Options of [`run`].
 pub struct EyeOptions<'a> {
-    /// Model JSON ([`EyeModel`]); `None`: the bundled UPAT v3.
+    /// Model file: OpenSim `.osim` or [`EyeModel`] JSON (by extension); `None`: the bundled
+    /// UPAT v4 `.osim`.
     pub model: Option<PathBuf>,
     /// Output directory; `None`: compute only, write nothing.
     pub out_dir: Option<PathBuf>,
@@ -367,11 +380,8 @@ pub fn run_full(options: &EyeOptions) -> Result<EyeResults, EyeError> {
     report(p, "model", 0.0);
     let bundled = options.model.is_none();
     let model = match &options.model {
-        Some(path) => EyeModel::from_json_file(path)?,
-        None => serde_json::from_str(BUNDLED_MODEL_JSON).map_err(|e| EyeError::Parse {
-            path: "bundled upat_v3_model.json".into(),
-            message: e.to_string(),
-        })?,
+        Some(path) => EyeModel::from_file(path)?,
+        None => EyeModel::from_osim_str(BUNDLED_MODEL_OSIM, BUNDLED_MODEL_NAME.as_ref())?,
     };
     let plant = EyePlant::new(&model, options.insertion)?;
     if !(options.tissue_damping_scale.is_finite() && options.tissue_damping_scale >= 0.0) {

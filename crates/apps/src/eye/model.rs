@@ -122,7 +122,9 @@ pub struct EyeMuscle {
     pub max_contraction_velocity: f64,
     /// Rigid tendon (the study requires it, as UPAT has).
     pub ignore_tendon_compliance: bool,
-    /// Activation dynamics ignored in the source model.
+    /// Activation dynamics ignored in the source model (informational: the study has no
+    /// activation dynamics; [`EyeModel::from_osim`] does not read it and sets `false`).
+    #[serde(default)]
     pub ignore_activation_dynamics: bool,
     /// Normalised fibre damping.
     pub fiber_damping: f64,
@@ -162,9 +164,9 @@ pub struct TissueForce {
 }
 
 /// Everything study A needs from an eye model (UPAT v3/v4): globe, joint, wrap surfaces,
-/// six muscles and passive tissue. Produced from the `.osim` by
-/// `scripts/reference/eye_model.py` (OpenSim) into `assets/reference/eye/upat_v3_model.json`;
-/// unknown fields in the JSON are ignored.
+/// six muscles and passive tissue. Read from an OpenSim `.osim` by [`EyeModel::from_osim`], or
+/// from its JSON form ([`EyeModel::from_json_file`]; `scripts/reference/eye_model.py` writes
+/// it with OpenSim into `assets/reference/eye/upat_v3_model.json`; unknown fields are ignored).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EyeModel {
     /// Model name.

@@ -1251,15 +1251,21 @@ impl<'a, 'i> Importer<'a, 'i> {
                 range,
             });
         }
+        // OpenSim's `Muscle::updateFromXMLNode`: in files older than 30513 a muscle's
+        // min_control of 0 (max_control of 1) is taken as never updated and dropped, so the
+        // class default applies (UPAT v3's Millard muscles: 0 in the file, 0.01 in use)
+        let old_file = self.version < 30513;
         let min_control = cx
             .f64_or_inf(f, "min_control")?
+            .filter(|&v| !(old_file && v == 0.0))
             .unwrap_or(default_min_control(&class));
+        let max_control = cx.f64_or_inf(f, "max_control")?.unwrap_or(1.0);
         Ok(MuscleDescription {
             name,
             class,
             applies_force: applies,
             spec,
-            control_range: [min_control, cx.f64_or_inf(f, "max_control")?.unwrap_or(1.0)],
+            control_range: [min_control, max_control],
             path: PathDescription { points, wraps },
         })
     }
