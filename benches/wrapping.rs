@@ -39,9 +39,18 @@ fn bench_closed_forms(c: &mut Criterion) {
     for (name, surface) in [
         ("sphere", Surface::Sphere { radius: 1.0 }),
         ("cylinder", Surface::Cylinder { radius: 1.0 }),
+        // contacts on the cylindrical part: the cylinder closed form after parry's
+        // segment test
+        (
+            "capsule",
+            Surface::Capsule {
+                radius: 1.0,
+                half_height: 1.0,
+            },
+        ),
     ] {
-        // cylinder axis along y so the wires wrap around it
-        let pose = if name == "cylinder" {
+        // cylinder and capsule axis along y so the wires wrap around it
+        let pose = if name != "sphere" {
             [SE3::new(
                 SO3::exp(&Vector3::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
                 Vector3::zeros(),
@@ -103,6 +112,20 @@ fn bench_warm_started(c: &mut Criterion) {
             ),
             s,
         ),
+        // axis along y, half-height 0.15: the wire's contact runs from the cylindrical part
+        // over the seam onto a cap (the solver on the composed helix/great-circle geodesic)
+        (
+            "capsule_seam",
+            Surface::Capsule {
+                radius: 1.0,
+                half_height: 0.15,
+            },
+            SE3::new(
+                SO3::exp(&Vector3::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
+                Vector3::zeros(),
+            ),
+            s,
+        ),
         (
             "sphere_newton",
             Surface::Sphere { radius: 1.0 },
@@ -137,6 +160,13 @@ fn bench_warm_started(c: &mut Criterion) {
         let p = pts[3];
         solve_path(&path, &mut data, &p, &[pose], &settings).unwrap();
         assert!(data.contacts[0].active, "{name}: unwrapped bench case");
+        if name == "capsule_seam" {
+            let (a, b) = (data.contacts[0].start.y.abs(), data.contacts[0].end.y.abs());
+            assert!(
+                a.min(b) < 0.15 && a.max(b) > 0.15,
+                "capsule_seam: no seam crossing"
+            );
+        }
         let mut k = 0_u32;
         c.bench_function(&format!("wrapping/{name}_warm_path"), |b| {
             b.iter(|| {

@@ -11,6 +11,8 @@ use std::f64::consts::PI;
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::surface::Surface;
+
 /// A wire between two points over one sphere or cylinder, in the obstacle frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ClosedFormWrap {
@@ -97,7 +99,8 @@ fn circle_wrap(
     }
 }
 
-fn straight(p: &Vector3<f64>, q: &Vector3<f64>) -> ClosedFormWrap {
+/// The unwrapped wire: the straight segment p → q.
+pub(crate) fn straight(p: &Vector3<f64>, q: &Vector3<f64>) -> ClosedFormWrap {
     let d = q - p;
     let l = d.norm();
     let u = if l > 0.0 { d / l } else { Vector3::zeros() };
@@ -245,4 +248,68 @@ pub fn wrap_cylinder(
         direction_start: unit_or(&(t1 - p), &tangent(a1), 1e-6 * radius),
         direction_end: unit_or(&(q - t2), &tangent(a2), 1e-6 * radius),
     }
+}
+
+/// Shortest wire from `p` to `q` over a capsule of `radius` whose cylindrical part spans
+/// z ∈ [−`half_height`, `half_height`] (capsule frame), where a closed form exists: the
+/// straight line if it does not enter the capsule (parry ray cast), the cylinder wrap
+/// ([`wrap_cylinder`]) if its helix lies on the cylindrical part, or the sphere wrap
+/// ([`wrap_sphere`]) about a cap centre if its arc lies on that hemisphere. In each case the
+/// tangents lie in a supporting plane of the convex capsule, so they stay outside it.
+/// `None` if the wrap crosses a seam circle z = ±`half_height` ([`crate::solve_path`] then
+/// runs the solver on the composed geodesic).
+///
+/// `side` as in [`wrap_cylinder`] and [`wrap_sphere`]. Precondition: both points outside.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use wrapping::{wrap_capsule, wrap_sphere};
+/// // over the top cap of a capsule (radius 1, half-height 2): the sphere wrap about (0, 0, 2)
+/// let (p, q) = (Vector3::new(2.0, 0.0, 3.0), Vector3::new(-2.0, 0.0, 3.0));
+/// let w = wrap_capsule(&p, &q, 1.0, 2.0, None).unwrap();
+/// let c = Vector3::new(0.0, 0.0, 2.0);
+/// let s = wrap_sphere(&(p - c), &(q - c), 1.0, None);
+/// assert!((w.length - s.length).abs() < 1e-15 && w.wrapped);
+/// ```
+pub fn wrap_capsule(
+    p: &Vector3<f64>,
+    q: &Vector3<f64>,
+    radius: f64,
+    half_height: f64,
+    side: Option<&Vector3<f64>>,
+) -> Option<ClosedFormWrap> {
+    let surface = Surface::Capsule {
+        radius,
+        half_height,
+    };
+    if surface.segment_entry(p, q).is_none() {
+        return Some(straight(p, q));
+    }
+    let w = wrap_cylinder(p, q, radius, side);
+    let on_lateral = |z: f64| z.abs() <= half_height;
+    if w.wrapped && on_lateral(w.contact_start.z) && on_lateral(w.contact_end.z) {
+        return Some(w);
+    }
+    for cap in [1.0, -1.0] {
+        let c = Vector3::new(0.0, 0.0, cap * half_height);
+        let s = wrap_sphere(&(p - c), &(q - c), radius, side);
+        if !s.wrapped {
+            continue;
+        }
+        // the arc lies on the hemisphere iff its ends and its midpoint do
+        let half = 0.5 * s.arc_length / radius;
+        let mid = s.contact_start * half.cos() + s.direction_start * (radius * half.sin());
+        let tol = -1e-12 * radius;
+        if [s.contact_start, s.contact_end, mid]
+            .iter()
+            .all(|x| cap * x.z >= tol)
+        {
+            return Some(ClosedFormWrap {
+                contact_start: s.contact_start + c,
+                contact_end: s.contact_end + c,
+                ..s
+            });
+        }
+    }
+    None
 }

@@ -16,14 +16,14 @@ pub enum WrapError {
         value: f64,
     },
     /// A path point lies inside (or on) an obstacle it has to wrap over.
-    #[error("obstacle `{obstacle}`: path point {point} is inside (surface function {value} < 0)")]
+    #[error("obstacle `{obstacle}`: path point {point} is inside (clearance {value} < 0)")]
     PointInsideObstacle {
         /// Obstacle name.
         obstacle: String,
         /// Index of the path point (0 = origin).
         point: usize,
-        /// Normalised implicit surface value at the point (negative inside, ≈ signed
-        /// distance in m near the surface).
+        /// Signed clearance of the point from the obstacle's solid (m, negative inside;
+        /// [`crate::Surface::clearance`]).
         value: f64,
     },
     /// A model refers to an obstacle or point that does not exist, or a span list is
@@ -60,6 +60,20 @@ pub enum WrapError {
         what: &'static str,
         /// Its index.
         index: usize,
+    },
+    /// On a capped cylinder the contact geodesic would leave the lateral surface over a cap
+    /// edge (the wire slides off the end): the shortest path would run over the sharp edge,
+    /// which is not modelled. Use a capsule for a wire that may slide off the end.
+    #[error(
+        "obstacle `{obstacle}`: contact at z = {z} leaves the lateral surface (half_height {half_height})"
+    )]
+    OffLateralSurface {
+        /// Obstacle name.
+        obstacle: String,
+        /// Axial coordinate (obstacle frame, m) of the contact end beyond the cap.
+        z: f64,
+        /// The cylinder's half-height (m).
+        half_height: f64,
     },
     /// The Newton iteration on the path error did not converge within the iteration limit.
     #[error(

@@ -1,23 +1,33 @@
 //! Geodesic wire paths (muscles, tendons, ligaments) from an origin through via points to an
-//! insertion, wrapping over sphere, cylinder, ellipsoid and torus obstacles: straight between
-//! contacts, a geodesic on each obstacle, locally shortest overall.
+//! insertion, wrapping over sphere, cylinder (infinite or capped), capsule, ellipsoid and
+//! torus obstacles: straight between contacts, a geodesic on each obstacle, locally shortest
+//! overall.
 //!
 //! * Model: a [`WirePath`] holds [`Obstacle`]s ([`Surface`] + optional side and contact
 //!   hints) and, per span between consecutive path points, the ordered obstacles it may wrap.
 //!   The caller supplies the points (world, m) and the poses `world_from_obstacle`
 //!   ([`liegroup::SE3`]) each time; [`WrapData`] is the reusable workspace, sized once, that
 //!   also carries the warm start.
-//! * Solve: [`solve_path`]. A span with one sphere or cylinder uses the closed form
+//! * Solve: [`solve_path`]. A span with one sphere, cylinder or capsule uses the closed form
 //!   ([`wrap_sphere`]: tangent–great-circle arc–tangent in the plane through the centre, the
 //!   eye's fast path; [`wrap_cylinder`]: the planar circle wrap of the projections with a
-//!   helix, exact because the cylinder is developable). Otherwise the natural-geodesic-
+//!   helix, exact because the cylinder is developable; [`wrap_capsule`]: one of these when
+//!   the contact stays on the cylindrical part or on one cap). Otherwise the natural-geodesic-
 //!   variation Newton solver runs (Scholz et al. 2015, Simbody `CableSpan`): 4 corrections per
 //!   contact geodesic, the path error at both geodesic ends, the analytic block-tridiagonal
 //!   Jacobian from the Jacobi fields, a 10° step cap and a backtracking line search; closed-form
-//!   geodesics on the sphere and cylinder, RK4-integrated geodesics with projection on the
-//!   ellipsoid and torus. Touchdown: an inactive obstacle whose straight part enters it starts
-//!   at the tracking point (closest approach); lift-off: a geodesic whose length turns
-//!   negative is dropped; the contact set is iterated until stable.
+//!   geodesics on the sphere, cylinders and capsule (on the capsule, helix and great-circle
+//!   pieces joined at the seams, with their Jacobi transfer matrices multiplied),
+//!   RK4-integrated geodesics with projection on the ellipsoid and torus. Touchdown: an
+//!   inactive obstacle whose straight part enters it starts at the tracking point (closest
+//!   approach); lift-off: a geodesic whose length turns negative is dropped; the contact set
+//!   is iterated until stable.
+//! * Segment and point queries: parry3d-f64's `Ball`, `Capsule` and `Cylinder` (the infinite
+//!   cylinder as a long enough finite one) decide whether a straight part enters an obstacle
+//!   (ray cast), give its tracking point (closest approach to the centre or axis segment) and
+//!   the signed clearance of the path points ([`Surface::clearance`], for
+//!   [`WrapError::PointInsideObstacle`]); one conversion module holds the nalgebra ↔ glam
+//!   bridge. The ellipsoid and torus, which parry lacks, use their implicit functions.
 //! * Outputs (in [`WrapData`]): length, [`Contact`]s (start and end points, tangents, arc
 //!   length; sampled geodesic points by [`geodesic_points`]), unit directions at every path
 //!   point, and the **exact** gradients
@@ -27,8 +37,8 @@
 //!   surfaces does not change the length (envelope theorem), so dL = Σ segment direction ·
 //!   (motion of its far end − motion of its near end), contacts moving with their obstacle.
 //!
-//! Frames and units: SI (m, rad); obstacle frames are centred on the obstacle, cylinder and
-//! torus axes along local z. Twists are (v, ω), translation first, v the velocity of the
+//! Frames and units: SI (m, rad); obstacle frames are centred on the obstacle, cylinder,
+//! capsule and torus axes along local z. Twists are (v, ω), translation first, v the velocity of the
 //! obstacle-frame origin, both in the world frame.
 //!
 //! ```
@@ -75,8 +85,21 @@
 //!   Simbody's 0.1°) in `benches/wrapping.rs`, above the 5 µs target.
 //! * On one of 32 `Scholz2015GeometryPath` fixture cases (a cylinder) Simbody's length is
 //!   below the closed-form shortest path outside the cylinder; ours is the closed form.
-//! * Capped cylinders, capsules and parry3d shapes are not implemented: obstacles are the
-//!   four smooth analytic surfaces, and segment–obstacle tests are closed forms.
+//! * Capsule ([`Surface::Capsule`]): C¹, so lengths and gradients stay continuous when a
+//!   contact crosses a seam between the cylinder and a cap (tested on a dense sweep through
+//!   free, cap, seam-crossing and lateral wraps). A seam-crossing single-obstacle span needs
+//!   the Newton solver (no closed form), so it costs more than the closed-form cases; the
+//!   shape operator jumps at the seam, which makes the path-error Jacobian discontinuous
+//!   there (Newton still converges from warm starts; tested). Seen once in a sphere +
+//!   capsule span: a cold start (no warm start, no hint) that stops at `NoConvergence`
+//!   (path error 6e-3) where the warm-started sweep through the same geometry converges;
+//!   there, cold and warm starts also end on different contacts for the same input.
+//! * Capped cylinder ([`Surface::CappedCylinder`]): the wire wraps the lateral surface only.
+//!   A straight part that passes beyond an end does not touch it (parry's finite cylinder
+//!   decides). A contact that would run over a cap edge is the typed error
+//!   [`WrapError::OffLateralSurface`] (contact z and half-height), never a length: the true
+//!   path over the sharp edge is not modelled, and the failing span's warm start is
+//!   cleared. A wire that may slide off the end wants a capsule.
 //!
 //! # OpenSim-compatible mode
 //! [`classic`] reimplements OpenSim 4.x's classic `WrapSphere`, `WrapCylinder`,
@@ -90,6 +113,7 @@ pub mod classic;
 mod closed_form;
 mod error;
 mod ngv;
+mod parry_bridge;
 mod path;
 mod surface;
 
@@ -97,7 +121,7 @@ pub use classic::{
     ClassicMethod, ClassicObstacle, ClassicPath, ClassicQuadrant, ClassicShape, ClassicState,
     ClassicWrap, classic_path, classic_path_into,
 };
-pub use closed_form::{ClosedFormWrap, wrap_cylinder, wrap_sphere};
+pub use closed_form::{ClosedFormWrap, wrap_capsule, wrap_cylinder, wrap_sphere};
 pub use error::WrapError;
 pub use path::{
     Contact, Obstacle, WirePath, WrapData, WrapSettings, geodesic_points, length_rate, solve_path,

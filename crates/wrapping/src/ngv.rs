@@ -10,7 +10,7 @@
 use liegroup::SE3;
 use nalgebra::{Matrix3, Vector3};
 
-use crate::closed_form::{wrap_cylinder, wrap_sphere};
+use crate::closed_form::{wrap_capsule, wrap_cylinder, wrap_sphere};
 use crate::error::WrapError;
 use crate::path::{Contact, WirePath, WrapSettings};
 use crate::surface::{Shot, Surface};
@@ -312,7 +312,26 @@ fn closed_form_guess(
 ) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
     let w = match *surface {
         Surface::Sphere { radius } => wrap_sphere(xl, yl, radius, side),
-        Surface::Cylinder { radius } => wrap_cylinder(xl, yl, radius, side),
+        Surface::Cylinder { radius } | Surface::CappedCylinder { radius, .. } => {
+            wrap_cylinder(xl, yl, radius, side)
+        }
+        Surface::Capsule {
+            radius,
+            half_height,
+        } => match wrap_capsule(xl, yl, radius, half_height, side) {
+            Some(w) => w,
+            None => {
+                // the wrap crosses a seam: start from the cylinder's, its start moved onto
+                // the capsule
+                let w = wrap_cylinder(xl, yl, radius, side);
+                if !w.wrapped {
+                    return None;
+                }
+                let p = surface.project(&w.contact_start);
+                let t = tangent_along(surface, &p, &w.direction_start);
+                return Some((p, t, w.arc_length));
+            }
+        },
         // the ellipsoid and torus start from the hint or the tracking point (a scaled-sphere
         // guess on the ellipsoid led to other stationary paths than Simbody's)
         Surface::Ellipsoid { .. } | Surface::Torus { .. } => return None,
@@ -334,10 +353,9 @@ fn touchdown(
     let ob = &path.obstacles[c.obstacle];
     let inv = pose.inverse();
     let (xl, yl) = (inv.act(x), inv.act(y));
-    let (s, f) = ob.surface.segment_min(&xl, &yl);
-    if f >= 0.0 {
+    let Some(closest) = ob.surface.segment_entry(&xl, &yl) else {
         return false;
-    }
+    };
     if let Some((p, t, l)) = closed_form_guess(&ob.surface, &xl, &yl, ob.side.as_ref()) {
         c.local_start = p;
         c.local_tangent = t;
@@ -346,7 +364,7 @@ fn touchdown(
         return true;
     }
     let d = yl - xl;
-    let mut guess = xl + d * s;
+    let mut guess = closest;
     if let Some(side) = ob.side {
         let sn = side.norm();
         if sn > 0.0 {
@@ -358,6 +376,25 @@ fn touchdown(
     c.arc_length = 0.0;
     c.active = true;
     true
+}
+
+/// On a capped cylinder, [`WrapError::OffLateralSurface`] if the contact coordinate `z`
+/// (obstacle frame) lies beyond a cap (by more than 1e-9 of the radius: a contact on the
+/// edge itself is fine); a helix's z is monotonic, so its two ends decide.
+pub(crate) fn check_lateral(ob: &crate::path::Obstacle, z: f64) -> Result<(), WrapError> {
+    if let Surface::CappedCylinder {
+        radius,
+        half_height,
+    } = ob.surface
+        && z.abs() > half_height + 1e-9 * radius
+    {
+        return Err(WrapError::OffLateralSurface {
+            obstacle: ob.name.clone(),
+            z,
+            half_height,
+        });
+    }
+    Ok(())
 }
 
 /// Newton iterations on the active geodesics of one span. Returns (iterations, residual).
@@ -588,6 +625,10 @@ pub(crate) fn solve_span(
             for k in 0..ws.active.len() {
                 let g = ws.geo[k];
                 let c = &mut contacts[ws.active[k]];
+                let ob = &path.obstacles[c.obstacle];
+                let end = poses[c.obstacle].inverse().act(&g.p1);
+                check_lateral(ob, c.local_start.z)?;
+                check_lateral(ob, end.z)?;
                 c.start = g.p0;
                 c.end = g.p1;
                 c.start_tangent = g.t0;

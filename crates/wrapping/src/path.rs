@@ -5,7 +5,7 @@ use liegroup::SE3;
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-use crate::closed_form::{wrap_cylinder, wrap_sphere};
+use crate::closed_form::{straight, wrap_capsule, wrap_cylinder, wrap_sphere};
 use crate::error::WrapError;
 use crate::ngv::{self, Workspace};
 use crate::surface::Surface;
@@ -355,10 +355,11 @@ pub fn solve_path(
         let (a, b) = (points[k], points[k + 1]);
         let range = data.contact_offset[k]..data.contact_offset[k + 1];
         let contacts = &mut data.contacts[range];
-        if settings.closed_form && span.len() == 1 && path.obstacles[span[0]].surface.is_analytic()
-        {
-            closed_form_span(path, contacts, &a, &b, world_from_obstacle);
-        } else if !span.is_empty() {
+        let closed = settings.closed_form
+            && span.len() == 1
+            && path.obstacles[span[0]].surface.is_analytic()
+            && closed_form_span(path, contacts, &a, &b, world_from_obstacle)?;
+        if !closed && !span.is_empty() {
             let solved = ngv::solve_span(
                 path,
                 contacts,
@@ -463,7 +464,7 @@ fn check_inputs(path: &WirePath, points: &[Vector3<f64>], poses: &[SE3]) -> Resu
             for i in [k, k + 1] {
                 // points on the surface (an insertion on the globe) are fine: tolerance
                 // 1e-9 of the obstacle size
-                let v = ob.surface.value(&inv.act(&points[i]));
+                let v = ob.surface.clearance(&inv.act(&points[i]));
                 if v < -1e-9 * ob.surface.step_scale() {
                     return Err(WrapError::PointInsideObstacle {
                         obstacle: ob.name.clone(),
@@ -477,22 +478,46 @@ fn check_inputs(path: &WirePath, points: &[Vector3<f64>], poses: &[SE3]) -> Resu
     Ok(())
 }
 
+/// The closed-form solution of a span with one sphere, cylinder or capsule obstacle; false
+/// if there is none (a capsule wrap crossing a seam), for the solver to run.
+///
+/// # Errors
+/// [`WrapError::OffLateralSurface`] for a capped-cylinder wrap beyond a cap.
 fn closed_form_span(
     path: &WirePath,
     contacts: &mut [Contact],
     a: &Vector3<f64>,
     b: &Vector3<f64>,
     poses: &[SE3],
-) {
+) -> Result<bool, WrapError> {
     let c = &mut contacts[0];
     let ob = &path.obstacles[c.obstacle];
     let x = &poses[c.obstacle];
     let inv = x.inverse();
     let (al, bl) = (inv.act(a), inv.act(b));
+    let side = ob.side.as_ref();
     let w = match ob.surface {
-        Surface::Sphere { radius } => wrap_sphere(&al, &bl, radius, ob.side.as_ref()),
-        Surface::Cylinder { radius } => wrap_cylinder(&al, &bl, radius, ob.side.as_ref()),
-        _ => unreachable!("closed forms exist for the sphere and cylinder only"),
+        Surface::Sphere { radius } => wrap_sphere(&al, &bl, radius, side),
+        Surface::Cylinder { radius } => wrap_cylinder(&al, &bl, radius, side),
+        Surface::CappedCylinder { radius, .. } => {
+            if ob.surface.segment_entry(&al, &bl).is_some() {
+                let w = wrap_cylinder(&al, &bl, radius, side);
+                ngv::check_lateral(ob, w.contact_start.z)?;
+                ngv::check_lateral(ob, w.contact_end.z)?;
+                w
+            } else {
+                // passes beyond the end
+                straight(&al, &bl)
+            }
+        }
+        Surface::Capsule {
+            radius,
+            half_height,
+        } => match wrap_capsule(&al, &bl, radius, half_height, side) {
+            Some(w) => w,
+            None => return Ok(false),
+        },
+        Surface::Ellipsoid { .. } | Surface::Torus { .. } => return Ok(false),
     };
     c.active = w.wrapped;
     if w.wrapped {
@@ -505,6 +530,7 @@ fn closed_form_span(
         c.start_tangent = r.act(&w.direction_start);
         c.end_tangent = r.act(&w.direction_end);
     }
+    Ok(true)
 }
 
 /// From the solved contacts: length, point directions and the exact gradients.

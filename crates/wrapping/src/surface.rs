@@ -10,6 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::WrapError;
+use crate::parry_bridge;
 
 /// The shape of an obstacle, dimensions in m, in the obstacle frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -23,6 +24,26 @@ pub enum Surface {
     Cylinder {
         /// Radius (m).
         radius: f64,
+    },
+    /// Capped (finite) circular cylinder, axis = local z, |z| ≤ `half_height`, flat end caps
+    /// (parry's `Cylinder`). The wire wraps the lateral surface only: a contact geodesic that
+    /// would leave it over a cap edge is [`WrapError::OffLateralSurface`] (a wire that may
+    /// slide off the end wants a [`Surface::Capsule`]). A straight part that passes beyond
+    /// the end does not touch it.
+    CappedCylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Half the length of the lateral surface along z (m).
+        half_height: f64,
+    },
+    /// Capsule: the points within `radius` of the axis segment z ∈ [−`half_height`,
+    /// `half_height`] (parry's `Capsule`): a cylinder closed by two hemispheres, a C¹
+    /// surface whose geodesics are helices on the cylinder and great circles on the caps.
+    Capsule {
+        /// Radius of the cylinder and the hemispheres (m).
+        radius: f64,
+        /// Half the length of the cylindrical part (m).
+        half_height: f64,
     },
     /// Ellipsoid x²/a² + y²/b² + z²/c² = 1 with `semi_axes` = (a, b, c).
     Ellipsoid {
@@ -79,6 +100,21 @@ impl Surface {
                     return Err(bad("radius", radius));
                 }
             }
+            Surface::CappedCylinder {
+                radius,
+                half_height,
+            }
+            | Surface::Capsule {
+                radius,
+                half_height,
+            } => {
+                if !positive(radius) {
+                    return Err(bad("radius", radius));
+                }
+                if !positive(half_height) {
+                    return Err(bad("half_height", half_height));
+                }
+            }
             Surface::Ellipsoid { semi_axes } => {
                 for (i, name) in ["semi_axis_x", "semi_axis_y", "semi_axis_z"]
                     .into_iter()
@@ -108,7 +144,10 @@ impl Surface {
     /// and integrator steps.
     pub fn length_scale(&self) -> f64 {
         match *self {
-            Surface::Sphere { radius } | Surface::Cylinder { radius } => radius,
+            Surface::Sphere { radius }
+            | Surface::Cylinder { radius }
+            | Surface::CappedCylinder { radius, .. }
+            | Surface::Capsule { radius, .. } => radius,
             Surface::Ellipsoid { semi_axes } => {
                 let amin = semi_axes.min();
                 amin * amin / semi_axes.max()
@@ -121,15 +160,19 @@ impl Surface {
     /// tube radius.
     pub fn step_scale(&self) -> f64 {
         match *self {
-            Surface::Sphere { radius } | Surface::Cylinder { radius } => radius,
+            Surface::Sphere { radius }
+            | Surface::Cylinder { radius }
+            | Surface::CappedCylinder { radius, .. }
+            | Surface::Capsule { radius, .. } => radius,
             Surface::Ellipsoid { semi_axes } => semi_axes.min(),
             Surface::Torus { minor_radius, .. } => minor_radius,
         }
     }
 
-    /// True for the surfaces whose geodesics are closed-form (sphere, cylinder).
+    /// True for the surfaces whose geodesics are closed-form (sphere, cylinders, capsule:
+    /// great circles and helices), false for the integrated ones (ellipsoid, torus).
     pub fn is_analytic(&self) -> bool {
-        matches!(self, Surface::Sphere { .. } | Surface::Cylinder { .. })
+        !matches!(self, Surface::Ellipsoid { .. } | Surface::Torus { .. })
     }
 
     /// Implicit value f (negative inside; ≈ signed distance in m near the surface for the
@@ -141,11 +184,29 @@ impl Surface {
                 grad: x / radius,
                 hess: Matrix3::identity() / radius,
             },
-            Surface::Cylinder { radius } => Implicit {
+            Surface::Cylinder { radius } | Surface::CappedCylinder { radius, .. } => Implicit {
                 f: (x.x * x.x + x.y * x.y - radius * radius) / (2.0 * radius),
                 grad: Vector3::new(x.x, x.y, 0.0) / radius,
                 hess: Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0)) / radius,
             },
+            Surface::Capsule {
+                radius,
+                half_height,
+            } => {
+                // (d² − R²)/(2R), d = distance to the axis segment: the cylinder's form on
+                // the lateral part, the sphere's about the cap centre beyond it
+                let v = x - Vector3::new(0.0, 0.0, x.z.clamp(-half_height, half_height));
+                let diag = if x.z.abs() <= half_height {
+                    Vector3::new(1.0, 1.0, 0.0)
+                } else {
+                    Vector3::new(1.0, 1.0, 1.0)
+                };
+                Implicit {
+                    f: (v.norm_squared() - radius * radius) / (2.0 * radius),
+                    grad: v / radius,
+                    hess: Matrix3::from_diagonal(&diag) / radius,
+                }
+            }
             Surface::Ellipsoid { semi_axes } => {
                 let inv2 = semi_axes.map(|a| 1.0 / (a * a));
                 // scaled by the smallest semi-axis so that f ≈ distance near the tip of it
@@ -175,7 +236,9 @@ impl Surface {
         }
     }
 
-    /// Implicit value f at `x` (local frame), negative inside.
+    /// Implicit value f at `x` (local frame), negative inside. For the capped cylinder this
+    /// is the lateral surface's (the one the wire wraps); [`Surface::clearance`] is the
+    /// solid's.
     pub fn value(&self, x: &Vector3<f64>) -> f64 {
         self.implicit(x).f
     }
@@ -206,12 +269,25 @@ impl Surface {
                     Vector3::new(radius, 0.0, 0.0)
                 }
             }
-            Surface::Cylinder { radius } => {
+            Surface::Cylinder { radius } | Surface::CappedCylinder { radius, .. } => {
                 let rho = (x.x * x.x + x.y * x.y).sqrt();
                 if rho > 0.0 {
                     Vector3::new(x.x * radius / rho, x.y * radius / rho, x.z)
                 } else {
                     Vector3::new(radius, 0.0, x.z)
+                }
+            }
+            Surface::Capsule {
+                radius,
+                half_height,
+            } => {
+                let c = Vector3::new(0.0, 0.0, x.z.clamp(-half_height, half_height));
+                let v = x - c;
+                let n = v.norm();
+                if n > 0.0 {
+                    c + v * (radius / n)
+                } else {
+                    c + Vector3::new(radius, 0.0, 0.0)
                 }
             }
             Surface::Torus {
@@ -249,26 +325,36 @@ impl Surface {
         }
     }
 
-    /// Closest approach of the segment a→b (local frame) to the surface: the parameter
-    /// s ∈ [0, 1] minimising f along it and the value there.
-    pub(crate) fn segment_min(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> (f64, f64) {
+    /// Signed clearance (m) of `x` (local frame) from the obstacle's solid, negative inside:
+    /// the exact distance by parry for the sphere, cylinders and capsule, the implicit value
+    /// (≈ distance near the surface) for the ellipsoid and torus.
+    pub fn clearance(&self, x: &Vector3<f64>) -> f64 {
+        parry_bridge::signed_distance(self, x).unwrap_or_else(|| self.value(x))
+    }
+
+    /// If the segment a → b (local frame) enters the obstacle's solid, its point of closest
+    /// approach (the tracking point where a touchdown starts): by parry for the sphere,
+    /// cylinders and capsule (ray cast; closest point to the centre or axis segment), by
+    /// minimising the implicit function along the segment on the ellipsoid (closed form) and
+    /// torus (sampling and golden section). `None` if the segment stays outside.
+    pub fn segment_entry(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+        if let Some(hit) = parry_bridge::segment_entry(self, a, b) {
+            return hit;
+        }
         let d = b - a;
-        // closed form where f is quadratic along a line
-        let quadratic = |q: &dyn Fn(&Vector3<f64>) -> Vector3<f64>| {
-            let (qa, qd) = (q(a), q(&d));
-            let dd = qd.norm_squared();
-            if dd > 0.0 {
-                (-qa.dot(&qd) / dd).clamp(0.0, 1.0)
-            } else {
-                0.0
-            }
-        };
         let s = match *self {
-            Surface::Sphere { .. } => quadratic(&|v| *v),
-            Surface::Cylinder { .. } => quadratic(&|v| Vector3::new(v.x, v.y, 0.0)),
-            Surface::Ellipsoid { semi_axes } => quadratic(&|v| v.component_div(&semi_axes)),
-            Surface::Torus { .. } => {
-                // sample, then golden-section refine around the best sample
+            Surface::Ellipsoid { semi_axes } => {
+                // f is quadratic along a line
+                let (qa, qd) = (a.component_div(&semi_axes), d.component_div(&semi_axes));
+                let dd = qd.norm_squared();
+                if dd > 0.0 {
+                    (-qa.dot(&qd) / dd).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                }
+            }
+            _ => {
+                // torus: sample, then golden-section refine around the best sample
                 const N: usize = 32;
                 let mut best = (0.0, f64::INFINITY);
                 for i in 0..=N {
@@ -295,7 +381,8 @@ impl Surface {
                 0.5 * (lo + hi)
             }
         };
-        (s, self.value(&(a + d * s)))
+        let p = a + d * s;
+        (self.value(&p) < 0.0).then_some(p)
     }
 
     /// Shoots the geodesic from surface point `p0` with unit tangent `t0` over arc length `l`
@@ -303,31 +390,14 @@ impl Surface {
     /// surfaces without a closed form.
     pub(crate) fn shoot(&self, p0: &Vector3<f64>, t0: &Vector3<f64>, l: f64, step: f64) -> Shot {
         match *self {
-            Surface::Sphere { radius } => {
-                // great circle: p(s) = cos(s/R) p0 + R sin(s/R) t0
-                let (sn, cs) = (l / radius).sin_cos();
-                Shot {
-                    point: p0 * cs + t0 * (radius * sn),
-                    tangent: t0 * cs - p0 * (sn / radius),
-                    shift: (cs, -sn / radius),
-                    turn: (radius * sn, cs),
-                }
+            Surface::Sphere { radius } => great_circle(&Vector3::zeros(), radius, p0, t0, l),
+            Surface::Cylinder { radius } | Surface::CappedCylinder { radius, .. } => {
+                helix(radius, p0, t0, l)
             }
-            Surface::Cylinder { radius } => {
-                // helix: constant slope, angle advances by c·s/R
-                let phi0 = p0.y.atan2(p0.x);
-                let e_phi = Vector3::new(-phi0.sin(), phi0.cos(), 0.0);
-                let c = t0.dot(&e_phi);
-                let h = t0.z;
-                let phi = phi0 + c * l / radius;
-                let (sp, cp) = phi.sin_cos();
-                Shot {
-                    point: Vector3::new(radius * cp, radius * sp, p0.z + h * l),
-                    tangent: Vector3::new(-c * sp, c * cp, h),
-                    shift: (1.0, 0.0),
-                    turn: (l, 1.0),
-                }
-            }
+            Surface::Capsule {
+                radius,
+                half_height,
+            } => capsule_geodesic(radius, half_height, p0, t0, l),
             Surface::Ellipsoid { .. } | Surface::Torus { .. } => self.integrate(p0, t0, l, step),
         }
     }
@@ -374,7 +444,10 @@ impl Surface {
                 let tht = tp.norm_squared() - rr / rho * txy2 + rr / rho * radial * radial;
                 (n, tp, tht / gn, d / (g2 * rho))
             }
-            Surface::Sphere { .. } | Surface::Cylinder { .. } => {
+            Surface::Sphere { .. }
+            | Surface::Cylinder { .. }
+            | Surface::CappedCylinder { .. }
+            | Surface::Capsule { .. } => {
                 // not integrated (closed forms); generic shape-operator terms
                 let imp = self.implicit(x);
                 let gn = imp.grad.norm();
@@ -449,5 +522,112 @@ impl Surface {
             shift: (s.a[0], s.a[1]),
             turn: (s.a[2], s.a[3]),
         }
+    }
+}
+
+/// Great circle on the sphere of `radius` about `centre`: p(s) = c + cos(s/R)(p0 − c) +
+/// R sin(s/R) t0, Jacobi fields cos/sin (K = 1/R²).
+fn great_circle(
+    centre: &Vector3<f64>,
+    radius: f64,
+    p0: &Vector3<f64>,
+    t0: &Vector3<f64>,
+    l: f64,
+) -> Shot {
+    let q = p0 - centre;
+    let (sn, cs) = (l / radius).sin_cos();
+    Shot {
+        point: centre + q * cs + t0 * (radius * sn),
+        tangent: t0 * cs - q * (sn / radius),
+        shift: (cs, -sn / radius),
+        turn: (radius * sn, cs),
+    }
+}
+
+/// Helix on the cylinder of `radius` about local z: constant slope, the angle advances by
+/// c·s/R; Jacobi fields linear (K = 0).
+fn helix(radius: f64, p0: &Vector3<f64>, t0: &Vector3<f64>, l: f64) -> Shot {
+    let phi0 = p0.y.atan2(p0.x);
+    let e_phi = Vector3::new(-phi0.sin(), phi0.cos(), 0.0);
+    let c = t0.dot(&e_phi);
+    let h = t0.z;
+    let phi = phi0 + c * l / radius;
+    let (sp, cp) = phi.sin_cos();
+    Shot {
+        point: Vector3::new(radius * cp, radius * sp, p0.z + h * l),
+        tangent: Vector3::new(-c * sp, c * cp, h),
+        shift: (1.0, 0.0),
+        turn: (l, 1.0),
+    }
+}
+
+/// Geodesic on the capsule: helix pieces on the cylinder |z| ≤ h and great-circle pieces on
+/// the caps, joined where it crosses a seam circle z = ±h. The surface is C¹ (tangent planes
+/// agree on the seams) and its curvature is bounded, so the tangent and the Jacobi fields
+/// a, a′ are continuous there; the Jacobi transfer matrices of the pieces multiply. A
+/// negative length runs the reversed geodesic (tangent −t0, binormal −b).
+fn capsule_geodesic(radius: f64, h: f64, p0: &Vector3<f64>, t0: &Vector3<f64>, l: f64) -> Shot {
+    if l < 0.0 {
+        let s = capsule_geodesic(radius, h, p0, &-t0, -l);
+        return Shot {
+            point: s.point,
+            tangent: -s.tangent,
+            shift: (s.shift.0, -s.shift.1),
+            turn: (-s.turn.0, s.turn.1),
+        };
+    }
+    let (mut p, mut t, mut rem) = (*p0, *t0, l);
+    // Jacobi transfer matrix [[∂a/∂a0, ∂a/∂a0′], [∂a′/∂a0, ∂a′/∂a0′]]
+    let mut m = [[1.0, 0.0], [0.0, 1.0]];
+    // bounded: each full piece covers at least min(2h, πR)
+    for _ in 0..10_000 {
+        if rem <= 0.0 {
+            break;
+        }
+        let cap = if p.z > h || (p.z >= h && t.z > 0.0) {
+            1.0
+        } else if p.z < -h || (p.z <= -h && t.z < 0.0) {
+            -1.0
+        } else {
+            0.0
+        };
+        let (shot, len, exits) = if cap != 0.0 {
+            // height above the seam plane along the great circle: cap·(q_z cos θ + R t_z sin θ)
+            // = A cos(θ − φ); the circle returns to the seam at θ = φ + π/2
+            let centre = Vector3::new(0.0, 0.0, cap * h);
+            let phi = (radius * t.z * cap).atan2((p.z - centre.z) * cap);
+            let exit = radius * (phi + std::f64::consts::FRAC_PI_2).max(0.0);
+            let len = rem.min(exit);
+            (great_circle(&centre, radius, &p, &t, len), len, len < rem)
+        } else {
+            let exit = if t.z > 0.0 {
+                (h - p.z) / t.z
+            } else if t.z < 0.0 {
+                (-h - p.z) / t.z
+            } else {
+                f64::INFINITY
+            };
+            let len = rem.min(exit.max(0.0));
+            (helix(radius, &p, &t, len), len, len < rem)
+        };
+        // m ← piece · m, the piece's matrix being [[shift.0, turn.0], [shift.1, turn.1]]
+        let (a, b, c, d) = (shot.shift.0, shot.turn.0, shot.shift.1, shot.turn.1);
+        m = [
+            [a * m[0][0] + b * m[1][0], a * m[0][1] + b * m[1][1]],
+            [c * m[0][0] + d * m[1][0], c * m[0][1] + d * m[1][1]],
+        ];
+        p = shot.point;
+        t = shot.tangent;
+        if exits {
+            // on the seam exactly, so the next piece starts on the other side
+            p.z = p.z.signum() * h;
+        }
+        rem -= len;
+    }
+    Shot {
+        point: p,
+        tangent: t,
+        shift: (m[0][0], m[1][0]),
+        turn: (m[0][1], m[1][1]),
     }
 }

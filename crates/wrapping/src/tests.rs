@@ -1,5 +1,7 @@
 //! Unit tests: closed forms, OpenSim's cylinder cases, the solver against the closed forms,
-//! Jacobian and length-rate self-checks, lift-off continuity and bad input.
+//! Jacobian and length-rate self-checks, lift-off continuity and bad input; capsule and
+//! capped cylinder against the cylinder and sphere closed forms, across the capsule seam,
+//! and parry's queries against the analytic implicit functions.
 
 use std::f64::consts::PI;
 
@@ -375,13 +377,20 @@ fn path_error_jacobian_matches_perturbation() {
             minor_radius: 0.6,
         },
         Surface::Cylinder { radius: 0.7 },
+        // half-height 0.5: random geodesics of length 0.2–1.5 often cross a seam
+        Surface::Capsule {
+            radius: 0.7,
+            half_height: 0.5,
+        },
     ];
     let mut rng = Rng(99);
     let step = 0.002;
-    for trial in 0..8 {
+    for trial in 0..10 {
         // three obstacles in a row along x, random geodesic states (not a solution)
         let m = 3;
-        let picks: Vec<Surface> = (0..m).map(|i| surfaces[(trial + i) % 4]).collect();
+        let picks: Vec<Surface> = (0..m)
+            .map(|i| surfaces[(trial + i) % surfaces.len()])
+            .collect();
         let poses: Vec<SE3> = (0..m)
             .map(|i| {
                 SE3::new(
@@ -636,6 +645,14 @@ fn solver_gradients_match_finite_differences_on_all_surfaces() {
         },
         Surface::Sphere { radius: 0.8 },
         Surface::Cylinder { radius: 0.6 },
+        Surface::Capsule {
+            radius: 0.6,
+            half_height: 0.4,
+        },
+        Surface::CappedCylinder {
+            radius: 0.6,
+            half_height: 2.0,
+        },
     ];
     for surface in surfaces {
         let path = single(surface);
@@ -1170,4 +1187,508 @@ fn simbody_robust_initial_path() {
         d.iterations as f64,
     );
     assert!((l - 5.6513).abs() < 1e-3, "{l}");
+}
+
+// ---- capsule, capped cylinder and the parry queries ----
+
+/// Random points at distance 1.2–3 from the axis with |z| ≤ `zmax`.
+fn around_axis(rng: &mut Rng, zmax: f64) -> Vector3<f64> {
+    let phi = rng.uniform(0.0, 2.0 * PI);
+    let rho = rng.uniform(1.2, 3.0);
+    Vector3::new(rho * phi.cos(), rho * phi.sin(), rng.uniform(-zmax, zmax))
+}
+
+/// A capsule wrap whose helix lies on the cylindrical part is the infinite cylinder's closed
+/// form, by the closed form and by the solver on the composed geodesic; so is a capped
+/// cylinder's.
+#[test]
+fn capsule_lateral_wraps_equal_the_cylinder_closed_form() {
+    let (r, h) = (0.6, 1.5);
+    let mut rng = Rng(31);
+    let mut worst: f64 = 0.0;
+    let mut n = 0;
+    for _ in 0..1000 {
+        let (p, q) = (around_axis(&mut rng, 1.2), around_axis(&mut rng, 1.2));
+        let x = pose(&mut rng);
+        let w = wrap_cylinder(&p, &q, r, None);
+        if !w.wrapped || w.contact_start.z.abs() > h || w.contact_end.z.abs() > h {
+            continue;
+        }
+        n += 1;
+        for surface in [
+            Surface::Capsule {
+                radius: r,
+                half_height: h,
+            },
+            Surface::CappedCylinder {
+                radius: r,
+                half_height: h,
+            },
+        ] {
+            let path = single(surface);
+            for settings in [WrapSettings::default(), general()] {
+                let mut d = WrapData::new(&path);
+                let l =
+                    solve_path(&path, &mut d, &[x.act(&p), x.act(&q)], &[x], &settings).unwrap();
+                worst = worst.max((l - w.length).abs());
+                assert!(
+                    (l - w.length).abs() < 1e-12,
+                    "{surface:?} closed_form={}: {l} vs {}",
+                    settings.closed_form,
+                    w.length
+                );
+                let c = &d.contacts[0];
+                assert!((c.start - x.act(&w.contact_start)).norm() < 1e-9);
+            }
+        }
+    }
+    report(
+        "capsule/capped lateral wrap vs cylinder closed form (abs, m)",
+        worst,
+    );
+    assert!(n > 150, "only {n} lateral wraps");
+}
+
+/// A capsule wrap over a hemisphere only is the sphere's closed form about the cap centre.
+#[test]
+fn capsule_cap_wraps_equal_the_sphere_closed_form() {
+    let (r, h) = (0.7, 1.0);
+    let surface = Surface::Capsule {
+        radius: r,
+        half_height: h,
+    };
+    let path = single(surface);
+    let mut rng = Rng(41);
+    let mut worst: f64 = 0.0;
+    let mut n = 0;
+    for _ in 0..1500 {
+        let cap = if rng.uniform(0.0, 1.0) < 0.5 {
+            1.0
+        } else {
+            -1.0
+        };
+        let c = Vector3::new(0.0, 0.0, cap * h);
+        // ends above the cap, the straight line through the cap sphere
+        let mut p = rng.vec(2.0);
+        p.z = cap * rng.uniform(0.4, 2.0);
+        let mut q = -p + rng.vec(0.3);
+        q.z = cap * rng.uniform(0.4, 2.0);
+        let s = wrap_sphere(&p, &q, r, None);
+        let half = 0.5 * s.arc_length / r;
+        let mid = s.contact_start * half.cos() + s.direction_start * (r * half.sin());
+        if !s.wrapped
+            || p.norm() <= r
+            || q.norm() <= r
+            || [s.contact_start, s.contact_end, mid]
+                .iter()
+                .any(|v| cap * v.z < 0.01)
+        {
+            continue;
+        }
+        n += 1;
+        let x = pose(&mut rng);
+        let pts = [x.act(&(p + c)), x.act(&(q + c))];
+        for settings in [WrapSettings::default(), general()] {
+            let mut d = WrapData::new(&path);
+            let l = solve_path(&path, &mut d, &pts, &[x], &settings).unwrap();
+            worst = worst.max((l - s.length).abs());
+            assert!(
+                (l - s.length).abs() < 1e-12,
+                "closed_form={}: {l} vs {}",
+                settings.closed_form,
+                s.length
+            );
+        }
+    }
+    report("capsule cap wrap vs sphere closed form (abs, m)", worst);
+    assert!(n > 50, "only {n} cap wraps");
+}
+
+/// A wire whose contact crosses a capsule seam: the solver's exact gradients match central
+/// differences, and the length rate matches the finite difference.
+#[test]
+fn capsule_seam_crossing_gradients_and_rate() {
+    let surface = Surface::Capsule {
+        radius: 1.0,
+        half_height: 1.0,
+    };
+    let path = single(surface);
+    // the wire of the seam sweep below, the capsule at the first height (tilted a little)
+    // where the contact crosses the seam z = 1 well
+    let pts = [Vector3::new(3.0, 0.4, 0.5), Vector3::new(-3.0, 0.3, 3.5)];
+    let mut d = WrapData::new(&path);
+    let x = (0..100)
+        .map(|i| {
+            SE3::new(
+                SO3::exp(&Vector3::new(0.05, -0.03, 0.1)),
+                Vector3::new(0.0, 0.0, -1.0 + 0.035 * i as f64),
+            )
+        })
+        .find(|x| {
+            d.reset();
+            solve_path(&path, &mut d, &pts, &[*x], &WrapSettings::default()).unwrap();
+            let c = d.contacts[0];
+            let (z0, z1) = (x.inverse().act(&c.start).z, x.inverse().act(&c.end).z);
+            c.active && z0.min(z1) < 0.95 && z0.max(z1) > 1.05
+        })
+        .expect("no seam crossing");
+    assert!(d.iterations > 0, "expected the solver, not a closed form");
+    fd_check(&path, &pts, &[x], &WrapSettings::default(), 1e-6);
+    // length rate along a random motion
+    let mut rng = Rng(5);
+    let vel = [rng.vec(1.0), rng.vec(1.0)];
+    let xi = {
+        let (v, w) = (rng.vec(0.5), rng.vec(0.5));
+        Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+    };
+    let rate = length_rate(&d, &vel, &[xi]).unwrap();
+    let at = |t: f64| {
+        let p = [pts[0] + vel[0] * t, pts[1] + vel[1] * t];
+        let rot = SO3::exp(&(Vector3::new(xi[3], xi[4], xi[5]) * t));
+        let xs = SE3::new(
+            rot.compose(&x.rotation),
+            x.translation + Vector3::new(xi[0], xi[1], xi[2]) * t,
+        );
+        let mut e = d.clone();
+        solve_path(&path, &mut e, &p, &[xs], &WrapSettings::default()).unwrap()
+    };
+    let hh = 1e-6;
+    let fd = (at(hh) - at(-hh)) / (2.0 * hh);
+    report(
+        "capsule seam length rate relative error vs FD",
+        (rate - fd).abs() / rate.abs(),
+    );
+    assert!(
+        (rate - fd).abs() < 1e-6 * rate.abs().max(1.0),
+        "rate {rate} vs fd {fd}"
+    );
+}
+
+/// Dense sweep of the capsule along its axis under a fixed wire: free → cap wrap (sphere
+/// closed form) → seam crossing (solver) → lateral wrap (cylinder closed form). Length and
+/// its analytic slope are continuous (C¹) throughout.
+#[test]
+fn capsule_sweep_across_the_seam_is_c1() {
+    let surface = Surface::Capsule {
+        radius: 1.0,
+        half_height: 1.0,
+    };
+    let path = single(surface);
+    // inclined by about 27°, so that the contact spans 0.3 in z and crosses a seam over a
+    // good part of the sweep
+    let (a, b) = (Vector3::new(3.0, 0.4, 0.5), Vector3::new(-3.0, 0.3, 3.5));
+    let mut d = WrapData::new(&path);
+    let (z0, z1, n) = (-1.0, 2.5, 700);
+    let h = (z1 - z0) / n as f64;
+    let mut prev: Option<(f64, f64)> = None;
+    let (mut free, mut cap, mut seam, mut lateral) = (0, 0, 0, 0);
+    let mut worst: f64 = 0.0;
+    for i in 0..=n {
+        let z = z0 + h * i as f64;
+        let x = SE3::new(SO3::identity(), Vector3::new(0.0, 0.0, z));
+        let l = solve_path(&path, &mut d, &[a, b], &[x], &WrapSettings::default()).unwrap();
+        let slope = d.dlen_dobstacle[0][2];
+        let c = d.contacts[0];
+        if !c.active {
+            free += 1;
+        } else {
+            let (za, zb) = (c.start.z - z, c.end.z - z);
+            match (za > 1.0, zb > 1.0) {
+                (true, true) => cap += 1,
+                (false, false) => lateral += 1,
+                _ => seam += 1,
+            }
+        }
+        if let Some((lp, sp)) = prev {
+            let predicted = 0.5 * (sp + slope) * h;
+            worst = worst.max((l - lp - predicted).abs() / (h * h));
+            assert!(
+                (l - lp - predicted).abs() < 0.1 * h * h,
+                "step {i} (z {z}): {} vs {predicted}",
+                l - lp
+            );
+            assert!(
+                (slope - sp).abs() < 0.02,
+                "step {i}: slope jump {sp} → {slope}"
+            );
+        }
+        prev = Some((l, slope));
+    }
+    report("capsule seam sweep worst |ΔL − trapezoid|/h²", worst);
+    assert!(
+        free > 20 && cap > 20 && seam > 20 && lateral > 20,
+        "free {free}, cap {cap}, seam {seam}, lateral {lateral}"
+    );
+}
+
+/// parry's point-inside (signed clearance), segment-entry and tracking-point queries agree
+/// with the analytic implicit functions and distances on random points and segments.
+#[test]
+fn parry_queries_agree_with_implicit_functions() {
+    let (r, h) = (0.8, 0.9);
+    let surfaces = [
+        Surface::Sphere { radius: r },
+        Surface::Cylinder { radius: r },
+        Surface::Capsule {
+            radius: r,
+            half_height: h,
+        },
+        Surface::CappedCylinder {
+            radius: r,
+            half_height: h,
+        },
+    ];
+    let mut rng = Rng(77);
+    for s in surfaces {
+        // analytic signed distance to the solid
+        let exact = |x: &Vector3<f64>| match s {
+            Surface::Sphere { radius } => x.norm() - radius,
+            Surface::Cylinder { radius } => x.xy().norm() - radius,
+            Surface::Capsule {
+                radius,
+                half_height,
+            } => (x - Vector3::new(0.0, 0.0, x.z.clamp(-half_height, half_height))).norm() - radius,
+            _ => {
+                let (dr, dz) = (x.xy().norm() - r, x.z.abs() - h);
+                if dr < 0.0 && dz < 0.0 {
+                    dr.max(dz)
+                } else {
+                    dr.max(0.0).hypot(dz.max(0.0))
+                }
+            }
+        };
+        let (mut ins, mut outs) = (0, 0);
+        for _ in 0..4000 {
+            let x = rng.vec(2.0);
+            let (c, e) = (s.clearance(&x), exact(&x));
+            assert!(
+                (c - e).abs() < 1e-12,
+                "{s:?} at {x:?}: clearance {c} vs {e}"
+            );
+            if e.abs() < 1e-9 {
+                continue;
+            }
+            // the implicit function has the sign of the distance (the lateral one inside the
+            // caps for the capped cylinder)
+            if !matches!(s, Surface::CappedCylinder { .. }) || x.z.abs() < h {
+                assert_eq!(s.value(&x) < 0.0, e < 0.0, "{s:?} at {x:?}");
+            }
+            if e < 0.0 { ins += 1 } else { outs += 1 }
+        }
+        assert!(
+            ins > 100 && outs > 100,
+            "{s:?}: {ins} inside, {outs} outside"
+        );
+        // segments: entry iff the densely sampled distance goes negative; the tracking point
+        // is at least as deep in the implicit function as every sample
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..1500 {
+            let (a, b) = (rng.vec(2.5), rng.vec(2.5));
+            if exact(&a) < 0.0 || exact(&b) < 0.0 {
+                continue;
+            }
+            const N: usize = 2000;
+            let (mut closest, mut deepest) = (f64::INFINITY, f64::INFINITY);
+            for k in 0..=N {
+                let x = a + (b - a) * (k as f64 / N as f64);
+                closest = closest.min(exact(&x));
+                deepest = deepest.min(s.value(&x));
+            }
+            if closest.abs() < 1e-3 {
+                continue; // grazing: sampling cannot decide
+            }
+            let enters = closest < 0.0;
+            let got = s.segment_entry(&a, &b);
+            assert_eq!(got.is_some(), enters, "{s:?}: segment {a:?} → {b:?}");
+            if let Some(p) = got {
+                hits += 1;
+                assert!((p - a).cross(&(b - a)).norm() < 1e-9 * (b - a).norm_squared());
+                if !matches!(s, Surface::CappedCylinder { .. }) {
+                    let v = s.value(&p);
+                    assert!(v <= deepest + 1e-12, "{s:?}: {v} > {deepest}");
+                }
+            } else {
+                misses += 1;
+            }
+        }
+        assert!(
+            hits > 50 && misses > 50,
+            "{s:?}: {hits} hits, {misses} misses"
+        );
+    }
+}
+
+/// Capped cylinder: a wire past the end stays straight (where the infinite cylinder would
+/// wrap); a helix that would run over a cap edge is `OffLateralSurface`, by the closed form
+/// and by the solver; a point beyond a cap but within the radius is not inside.
+#[test]
+fn capped_cylinder_edges() {
+    let surface = Surface::CappedCylinder {
+        radius: 1.0,
+        half_height: 1.0,
+    };
+    let path = single(surface);
+    let id = [SE3::identity()];
+    // passes above the top cap: straight (the infinite cylinder wraps)
+    let (a, b) = (Vector3::new(2.0, 0.3, 1.5), Vector3::new(-2.0, 0.2, 1.6));
+    assert!(wrap_cylinder(&a, &b, 1.0, None).wrapped);
+    for settings in [WrapSettings::default(), general()] {
+        let mut d = WrapData::new(&path);
+        let l = solve_path(&path, &mut d, &[a, b], &id, &settings).unwrap();
+        assert!((l - (b - a).norm()).abs() < 1e-15 && !d.contacts[0].active);
+    }
+    // from beside the cylinder to high above it: the helix's end would be at z > 1
+    let (a, b) = (Vector3::new(2.0, 0.3, 0.0), Vector3::new(-2.0, 0.2, 3.0));
+    let w = wrap_cylinder(&a, &b, 1.0, None);
+    assert!(w.wrapped && w.contact_end.z > 1.0);
+    for settings in [WrapSettings::default(), general()] {
+        let mut d = WrapData::new(&path);
+        match solve_path(&path, &mut d, &[a, b], &id, &settings) {
+            Err(WrapError::OffLateralSurface {
+                obstacle,
+                z,
+                half_height,
+            }) => {
+                assert_eq!(obstacle, "obs");
+                assert!(z > 1.0 && half_height == 1.0, "z {z}");
+            }
+            other => panic!("closed_form={}: {other:?}", settings.closed_form),
+        }
+        // the failed solve left no warm start and no NaN
+        assert!(!d.contacts[0].active && d.length.is_finite());
+    }
+    // a point beyond the cap within the radius is outside the solid
+    let (a, b) = (Vector3::new(0.1, 0.0, 1.2), Vector3::new(0.3, 0.2, 2.0));
+    let mut d = WrapData::new(&path);
+    let l = solve_path(&path, &mut d, &[a, b], &id, &WrapSettings::default()).unwrap();
+    assert!((l - (b - a).norm()).abs() < 1e-15);
+    // … and one inside is an error with its clearance
+    let e = solve_path(
+        &path,
+        &mut d,
+        &[Vector3::new(0.2, 0.0, 0.7), b],
+        &id,
+        &WrapSettings::default(),
+    );
+    match e {
+        Err(WrapError::PointInsideObstacle {
+            point: 0, value, ..
+        }) => {
+            assert!((value + 0.3).abs() < 1e-12, "{value}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // serde of the new variants
+    let both = WirePath::single_span(
+        "p",
+        vec![
+            Obstacle::new("cap", surface),
+            Obstacle::new(
+                "caps",
+                Surface::Capsule {
+                    radius: 0.5,
+                    half_height: 0.25,
+                },
+            ),
+        ],
+    )
+    .unwrap();
+    let json = serde_json::to_string(&both).unwrap();
+    assert_eq!(serde_json::from_str::<WirePath>(&json).unwrap(), both);
+    // degenerate dimensions
+    for bad in [
+        Surface::CappedCylinder {
+            radius: 1.0,
+            half_height: 0.0,
+        },
+        Surface::Capsule {
+            radius: f64::NAN,
+            half_height: 1.0,
+        },
+    ] {
+        assert!(matches!(
+            WirePath::single_span("p", vec![Obstacle::new("o", bad)]),
+            Err(WrapError::DegenerateObstacle { .. })
+        ));
+    }
+}
+
+/// A sphere and a capsule in one span (the solver, the capsule contact crossing its seam):
+/// the exact length rate against the central difference.
+#[test]
+fn sphere_then_capsule_span_length_rate() {
+    let path = WirePath::single_span(
+        "two",
+        vec![
+            Obstacle::new("sph", Surface::Sphere { radius: 0.5 }),
+            Obstacle::new(
+                "caps",
+                Surface::Capsule {
+                    radius: 0.5,
+                    half_height: 0.3,
+                },
+            ),
+        ],
+    )
+    .unwrap();
+    let poses = [
+        SE3::new(SO3::identity(), Vector3::new(-1.5, 0.0, 0.0)),
+        SE3::new(
+            SO3::exp(&Vector3::new(0.3, 0.0, 0.2)),
+            Vector3::new(1.5, 0.1, 0.0),
+        ),
+    ];
+    // raise the insertion in small warm-started steps until the (short) capsule contact
+    // crosses the seam |z| = 0.3
+    let mut d = WrapData::new(&path);
+    let a = Vector3::new(-4.0, 0.2, 0.1);
+    let b = (0..=1000)
+        .map(|i| Vector3::new(4.0, 0.1, -1.0 + 0.002 * i as f64))
+        .find(|b| {
+            solve_path(&path, &mut d, &[a, *b], &poses, &WrapSettings::default()).unwrap();
+            let c = d.contacts[1];
+            let z = |p: &Vector3<f64>| poses[1].inverse().act(p).z.abs();
+            d.contacts.iter().all(|c| c.active)
+                && z(&c.start).min(z(&c.end)) < 0.3
+                && z(&c.start).max(z(&c.end)) > 0.3
+        })
+        .expect("no seam crossing");
+    report("two-obstacle seam case insertion z", b.z);
+    // exact length rate along a random motion of both points and both obstacles against
+    // the central difference (warm-started from the seam-crossing solution)
+    let mut rng = Rng(12);
+    let vel = [rng.vec(1.0), rng.vec(1.0)];
+    let tw: Vec<Vector6<f64>> = (0..2)
+        .map(|_| {
+            let (v, w) = (rng.vec(0.5), rng.vec(0.5));
+            Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+        })
+        .collect();
+    let rate = length_rate(&d, &vel, &tw).unwrap();
+    let at = |t: f64| {
+        let p = [a + vel[0] * t, b + vel[1] * t];
+        let xs: Vec<SE3> = poses
+            .iter()
+            .zip(&tw)
+            .map(|(x, xi)| {
+                let rot = SO3::exp(&(Vector3::new(xi[3], xi[4], xi[5]) * t));
+                SE3::new(
+                    rot.compose(&x.rotation),
+                    x.translation + Vector3::new(xi[0], xi[1], xi[2]) * t,
+                )
+            })
+            .collect();
+        let mut e = d.clone();
+        solve_path(&path, &mut e, &p, &xs, &WrapSettings::default()).unwrap()
+    };
+    let h = 1e-6;
+    let fd = (at(h) - at(-h)) / (2.0 * h);
+    report(
+        "sphere + capsule seam length rate relative error vs FD",
+        (rate - fd).abs() / rate.abs(),
+    );
+    assert!(
+        (rate - fd).abs() < 1e-6 * rate.abs().max(1.0),
+        "rate {rate} vs fd {fd}"
+    );
 }
