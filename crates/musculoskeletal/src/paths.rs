@@ -588,7 +588,7 @@ fn segment_clearance(s: &wrapping::Surface, a: &Vector3<f64>, b: &Vector3<f64>) 
             (closest(sa, sb).norm() - 1.0) * semi_axes.min()
         }
         other => (0..=64)
-            .map(|k| other.value(&(a + (b - a) * (k as f64 / 64.0))))
+            .map(|k| other.clearance(&(a + (b - a) * (k as f64 / 64.0))))
             .fold(f64::INFINITY, f64::min),
     }
 }
