@@ -6,10 +6,17 @@
 //! musculotendon lengths lₛᵀ + (0.7…1.3)·l₀ᴹ cos α₀, speeds ±0.1 m/s, activations 0.05–0.95.
 //! The loops sum the results so nothing is optimised away; before timing, the bench asserts
 //! that all 1000 equilibria converge and all 1000 rigid-tendon forces evaluate.
+//!
+//! Beside each per-muscle loop, the same 1000 muscles and states through the batch API
+//! ([`MuscleSet`]): cold-start equilibria, warm-started equilibria (from the solution of the
+//! previous 10 ms step, l_MT − v_MT·0.01 s) and rigid-tendon forces. `muscle/floor` times
+//! the transcendental functions alone (4 exp + 1 ln per muscle, the minimum of a De Groote
+//! rigid-tendon force), the floor under the rigid-tendon figure.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use muscle::{
-    CurveFamily, MillardCurves, MuscleParameters, Musculotendon, TendonCompliance, ThelenCurves,
+    CurveFamily, Equilibrium, EquilibriumSettings, MillardCurves, MuscleParameters, MuscleSet,
+    Musculotendon, TendonCompliance, ThelenCurves,
 };
 use std::hint::black_box;
 
@@ -87,14 +94,103 @@ fn bench_family(c: &mut Criterion, label: &str, curves: &CurveFamily) {
     });
 }
 
-fn benches(c: &mut Criterion) {
-    bench_family(c, "degroote", &CurveFamily::default());
-    bench_family(c, "thelen", &CurveFamily::Thelen(ThelenCurves::default()));
-    bench_family(
-        c,
-        "millard",
-        &CurveFamily::Millard(MillardCurves::default()),
+fn bench_batch(c: &mut Criterion, label: &str, curves: &CurveFamily) {
+    let (muscles, states) = sample(curves);
+    let set = MuscleSet::new(muscles);
+    let lengths: Vec<f64> = states.iter().map(|s| s[0]).collect();
+    let speeds: Vec<f64> = states.iter().map(|s| s[1]).collect();
+    let activations: Vec<f64> = states.iter().map(|s| s[2]).collect();
+    let settings = EquilibriumSettings::default();
+    let mut solved = vec![Equilibrium::default(); set.len()];
+    set.equilibria(&lengths, &speeds, &activations, &settings, &mut solved)
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    // the previous 10 ms step's solution, as the warm start
+    let previous_lengths: Vec<f64> = states.iter().map(|s| s[0] - 0.01 * s[1]).collect();
+    let mut previous = vec![Equilibrium::default(); set.len()];
+    set.equilibria(
+        &previous_lengths,
+        &speeds,
+        &activations,
+        &settings,
+        &mut previous,
+    )
+    .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let mut out = vec![Equilibrium::default(); set.len()];
+    c.bench_function(&format!("muscle/{label}/batch_equilibria_1000"), |b| {
+        b.iter(|| {
+            let r = set.equilibria(
+                black_box(&lengths),
+                black_box(&speeds),
+                black_box(&activations),
+                &settings,
+                &mut out,
+            );
+            black_box((r.is_ok(), &out));
+        });
+    });
+    c.bench_function(&format!("muscle/{label}/batch_equilibria_warm_1000"), |b| {
+        b.iter(|| {
+            out.copy_from_slice(&previous);
+            let r = set.equilibria_from(
+                black_box(&lengths),
+                black_box(&speeds),
+                black_box(&activations),
+                &settings,
+                &mut out,
+            );
+            black_box((r.is_ok(), &out));
+        });
+    });
+    let rigid = MuscleSet::new(
+        set.muscles()
+            .iter()
+            .cloned()
+            .map(|m| m.with_tendon(TendonCompliance::Rigid))
+            .collect(),
     );
+    let mut forces = vec![0.0; set.len()];
+    c.bench_function(&format!("muscle/{label}/batch_force_rigid_1000"), |b| {
+        b.iter(|| {
+            let r = rigid.rigid_tendon_forces(
+                black_box(&lengths),
+                black_box(&speeds),
+                black_box(&activations),
+                &mut forces,
+            );
+            black_box((r.is_ok(), &forces));
+        });
+    });
+}
+
+/// 4 exp + 1 ln on 1000 independent arguments: the transcendental floor of a De Groote
+/// rigid-tendon force (three Gaussians of f_L, the exponential of f_PE, the log of f_V).
+fn bench_floor(c: &mut Criterion) {
+    let xs: Vec<f64> = (0..1000).map(|i| 0.4 + 0.0012 * f64::from(i)).collect();
+    c.bench_function("muscle/floor/4exp_1ln_1000", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for &x in black_box(&xs) {
+                sum += (-0.5 * x * x).exp()
+                    + (-2.0 * x).exp()
+                    + (-4.0 * x * x).exp()
+                    + (6.7 * x).exp()
+                    + (x + 1.5).ln();
+            }
+            black_box(sum)
+        });
+    });
+}
+
+fn benches(c: &mut Criterion) {
+    for (label, curves) in [
+        ("degroote", CurveFamily::default()),
+        ("thelen", CurveFamily::Thelen(ThelenCurves::default())),
+        ("millard", CurveFamily::Millard(MillardCurves::default())),
+    ] {
+        bench_family(c, label, &curves);
+        bench_batch(c, label, &curves);
+    }
+    bench_floor(c);
 }
 
 criterion_group!(muscle_benches, benches);

@@ -42,6 +42,25 @@ pub trait HillCurves {
     }
 }
 
+impl<T: HillCurves + ?Sized> HillCurves for &T {
+    #[inline]
+    fn active_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
+        (**self).active_force_length_and_derivative(l)
+    }
+    #[inline]
+    fn passive_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
+        (**self).passive_force_length_and_derivative(l)
+    }
+    #[inline]
+    fn force_velocity_and_derivative(&self, v: f64, a: f64) -> (f64, f64) {
+        (**self).force_velocity_and_derivative(v, a)
+    }
+    #[inline]
+    fn tendon_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
+        (**self).tendon_force_length_and_derivative(l)
+    }
+}
+
 /// The curve family of one muscle, serialised with a `family` tag
 /// (`"de_groote"`, `"thelen"`, `"millard"`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -141,14 +160,14 @@ impl HillCurves for CurveFamily {
     }
 }
 
-/// Constants of a curve family that cost a transcendental function to compute, cached by
-/// [`crate::Musculotendon`] (whose curves cannot change after construction).
+/// Constants of a curve family that cost a transcendental function or a division to compute,
+/// cached by [`crate::Musculotendon`] (whose curves cannot change after construction).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum CurveConstants {
-    /// De Groote f_PE offset and denominator.
-    DeGroote((f64, f64)),
-    /// Thelen f_PE denominator.
-    Thelen(f64),
+    /// De Groote f_PE offset, reciprocal denominator and slope factor.
+    DeGroote((f64, f64, f64)),
+    /// Thelen f_PE denominator and tendon toe (ε_toe, k_lin).
+    Thelen(f64, (f64, f64)),
     /// Nothing to cache.
     Millard,
 }
@@ -157,31 +176,90 @@ impl CurveConstants {
     pub(crate) fn of(curves: &CurveFamily) -> Self {
         match curves {
             CurveFamily::DeGroote(c) => Self::DeGroote(c.passive_constants()),
-            CurveFamily::Thelen(c) => Self::Thelen(c.passive_denominator()),
+            CurveFamily::Thelen(c) => Self::Thelen(c.passive_denominator(), c.tendon_toe()),
             CurveFamily::Millard(_) => Self::Millard,
         }
     }
 }
 
-/// A curve family together with its cached constants: what the hot paths evaluate.
+/// De Groote curves with their cached constants.
 #[derive(Clone, Copy)]
-pub(crate) struct Kernel<'a> {
-    pub(crate) curves: &'a CurveFamily,
-    pub(crate) constants: CurveConstants,
+pub(crate) struct DeGrooteKernel<'a> {
+    pub(crate) curves: &'a DeGrooteCurves,
+    pub(crate) passive: (f64, f64, f64),
 }
 
-impl HillCurves for Kernel<'_> {
+/// Thelen curves with their cached constants.
+#[derive(Clone, Copy)]
+pub(crate) struct ThelenKernel<'a> {
+    pub(crate) curves: &'a ThelenCurves,
+    pub(crate) passive_denominator: f64,
+    pub(crate) toe: (f64, f64),
+}
+
+/// A curve family together with its cached constants: what the hot paths evaluate. The
+/// hot paths match on it once and run a body monomorphised for the family
+/// (see [`with_kernel!`]).
+#[derive(Clone, Copy)]
+pub(crate) enum Kernel<'a> {
+    /// De Groote–Fregly 2016.
+    DeGroote(DeGrooteKernel<'a>),
+    /// Thelen 2003.
+    Thelen(ThelenKernel<'a>),
+    /// Millard 2012 (nothing cached).
+    Millard(&'a MillardCurves),
+}
+
+impl<'a> Kernel<'a> {
+    /// The kernel of `curves` with `constants` (which must be [`CurveConstants::of`] them).
+    #[inline]
+    pub(crate) fn new(curves: &'a CurveFamily, constants: CurveConstants) -> Self {
+        match (curves, constants) {
+            (CurveFamily::DeGroote(c), CurveConstants::DeGroote(passive)) => {
+                Self::DeGroote(DeGrooteKernel { curves: c, passive })
+            }
+            (CurveFamily::Thelen(c), CurveConstants::Thelen(passive_denominator, toe)) => {
+                Self::Thelen(ThelenKernel {
+                    curves: c,
+                    passive_denominator,
+                    toe,
+                })
+            }
+            (CurveFamily::DeGroote(c), _) => Self::DeGroote(DeGrooteKernel {
+                curves: c,
+                passive: c.passive_constants(),
+            }),
+            (CurveFamily::Thelen(c), _) => Self::Thelen(ThelenKernel {
+                curves: c,
+                passive_denominator: c.passive_denominator(),
+                toe: c.tendon_toe(),
+            }),
+            (CurveFamily::Millard(c), _) => Self::Millard(c),
+        }
+    }
+}
+
+/// Runs `$body` with `$k` bound to the family-specific kernel (a type implementing
+/// [`HillCurves`]), so that the body is compiled once per family without per-curve dispatch.
+macro_rules! with_kernel {
+    ($kernel:expr, $k:ident => $body:expr) => {
+        match $kernel {
+            $crate::curves::Kernel::DeGroote($k) => $body,
+            $crate::curves::Kernel::Thelen($k) => $body,
+            $crate::curves::Kernel::Millard($k) => $body,
+        }
+    };
+}
+pub(crate) use with_kernel;
+
+impl HillCurves for DeGrooteKernel<'_> {
     #[inline]
     fn active_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
         self.curves.active_force_length_and_derivative(l)
     }
     #[inline]
     fn passive_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
-        match (self.curves, self.constants) {
-            (CurveFamily::DeGroote(c), CurveConstants::DeGroote(k)) => c.passive_with(l, k),
-            (CurveFamily::Thelen(c), CurveConstants::Thelen(k)) => c.passive_with(l, k),
-            (curves, _) => curves.passive_force_length_and_derivative(l),
-        }
+        self.curves.passive_with(l, self.passive)
     }
     #[inline]
     fn force_velocity_and_derivative(&self, v: f64, a: f64) -> (f64, f64) {
@@ -190,5 +268,24 @@ impl HillCurves for Kernel<'_> {
     #[inline]
     fn tendon_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
         self.curves.tendon_force_length_and_derivative(l)
+    }
+}
+
+impl HillCurves for ThelenKernel<'_> {
+    #[inline]
+    fn active_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
+        self.curves.active_force_length_and_derivative(l)
+    }
+    #[inline]
+    fn passive_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
+        self.curves.passive_with(l, self.passive_denominator)
+    }
+    #[inline]
+    fn force_velocity_and_derivative(&self, v: f64, a: f64) -> (f64, f64) {
+        self.curves.force_velocity_and_derivative(v, a)
+    }
+    #[inline]
+    fn tendon_force_length_and_derivative(&self, l: f64) -> (f64, f64) {
+        self.curves.tendon_with(l, self.toe)
     }
 }

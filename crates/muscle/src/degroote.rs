@@ -200,12 +200,14 @@ impl DeGrooteCurves {
 }
 
 impl DeGrooteCurves {
-    /// (offset c, denominator exp(k_PE) − c) of f_PE, cached by [`crate::Musculotendon`].
-    pub(crate) fn passive_constants(&self) -> (f64, f64) {
+    /// (offset c, 1/(exp(k_PE) − c), k_PE/(e₀·(exp(k_PE) − c))) of f_PE, cached by
+    /// [`crate::Musculotendon`].
+    pub(crate) fn passive_constants(&self) -> (f64, f64, f64) {
         let k = self.passive_shape;
         let e0 = self.passive_strain_at_one_norm_force;
         let offset = (k * (self.passive_min_norm_fiber_length - 1.0) / e0).exp();
-        (offset, k.exp() - offset)
+        let inv_denom = 1.0 / (k.exp() - offset);
+        (offset, inv_denom, k / e0 * inv_denom)
     }
 
     /// f_PE and its derivative with precomputed [`DeGrooteCurves::passive_constants`].
@@ -213,16 +215,16 @@ impl DeGrooteCurves {
     pub(crate) fn passive_with(
         &self,
         norm_fiber_length: f64,
-        (offset, denom): (f64, f64),
+        (offset, inv_denom, slope): (f64, f64, f64),
     ) -> (f64, f64) {
-        let k = self.passive_shape;
-        let e0 = self.passive_strain_at_one_norm_force;
-        let e = (k * (norm_fiber_length - 1.0) / e0).exp();
-        ((e - offset) / denom, k * e / (e0 * denom))
+        let rate = self.passive_shape / self.passive_strain_at_one_norm_force;
+        let e = (rate * (norm_fiber_length - 1.0)).exp();
+        ((e - offset) * inv_denom, slope * e)
     }
 }
 
 impl HillCurves for DeGrooteCurves {
+    #[inline]
     fn active_force_length_and_derivative(&self, norm_fiber_length: f64) -> (f64, f64) {
         let s = self.active_force_width_scale;
         let x = (norm_fiber_length - 1.0) / s + 1.0;
@@ -240,10 +242,12 @@ impl HillCurves for DeGrooteCurves {
         (f, df / s)
     }
 
+    #[inline]
     fn passive_force_length_and_derivative(&self, norm_fiber_length: f64) -> (f64, f64) {
         self.passive_with(norm_fiber_length, self.passive_constants())
     }
 
+    #[inline]
     fn force_velocity_and_derivative(
         &self,
         norm_fiber_velocity: f64,
@@ -256,6 +260,7 @@ impl HillCurves for DeGrooteCurves {
         (d1 * (t + root).ln() + d4, d1 * d2 / root)
     }
 
+    #[inline]
     fn tendon_force_length_and_derivative(&self, norm_tendon_length: f64) -> (f64, f64) {
         let [c1, c2, c3] = self.tendon_coefficients;
         let k = self.tendon_stiffness;

@@ -11,14 +11,17 @@
 //! It is solved by Newton's method safeguarded by bisection on the bracket
 //! [x_min, l_MT − lₛᵀ] (fibre at its minimum length … tendon at slack length).
 
+use crate::curves::with_kernel;
 use crate::{FiberState, HillCurves, MuscleError, Musculotendon};
 
 /// How the equilibrium ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EquilibriumStatus {
     /// |r| ≤ tolerance·max(1, f_T) at an interior fibre length, or — only at extreme forces —
-    /// the root bracketed to floating-point resolution in fibre length.
+    /// the root bracketed to floating-point resolution in fibre length. (The status of
+    /// [`Equilibrium::default`].)
+    #[default]
     Converged,
     /// The fibre cannot pull with the tendon at its slack length (e.g. zero activation and a
     /// short fibre): the tendon is slack, lᵀ = lₛᵀ, and the tendon force is f_T(1)·F₀
@@ -50,7 +53,10 @@ impl Default for EquilibriumSettings {
 }
 
 /// The equilibrium state of a compliant-tendon muscle.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+///
+/// [`Default`] (all lengths and forces zero) is a placeholder for output buffers; as a warm
+/// start ([`crate::MuscleSet::equilibria_from`]) its zero fibre length means a cold start.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Equilibrium {
     /// How the solve ended.
     pub status: EquilibriumStatus,
@@ -64,8 +70,8 @@ pub struct Equilibrium {
     pub fiber_force_along_tendon: f64,
     /// Final residual r in units of F₀.
     pub residual: f64,
-    /// Residual evaluations used, counting the slack-length check and the first guess
-    /// (a probe of the lower bound is not counted).
+    /// Residual evaluations used, the checks of the bracket ends (tendon at slack length,
+    /// fibre at its minimum length) included.
     pub iterations: usize,
 }
 
@@ -77,6 +83,8 @@ struct Residual {
     fiber: FiberState,
     /// f_T(l̃ᵀ).
     ft: f64,
+    /// df_T/dl̃ᵀ.
+    dft: f64,
 }
 
 impl Musculotendon {
@@ -105,28 +113,41 @@ impl Musculotendon {
 
     #[inline]
     fn residual(&self, x: f64, lmt: f64, vmt: f64, a: f64) -> Residual {
-        let p = self.parameters();
-        let curves = self.kernel();
-        let h = self.fiber_width();
-        let l0 = p.optimal_fiber_length;
-        let lm = (x * x + h * h).sqrt();
+        with_kernel!(self.kernel(), k => self.residual_with(&k, x, lmt, vmt, a))
+    }
+
+    /// [`Musculotendon::residual`] with the family's kernel.
+    #[inline]
+    fn residual_with<K: HillCurves>(
+        &self,
+        curves: &K,
+        x: f64,
+        lmt: f64,
+        vmt: f64,
+        a: f64,
+    ) -> Residual {
+        let h2 = self.fiber_width_squared();
+        let inv_l0 = self.inv_optimal_fiber_length();
+        let inv_lsl = self.inv_tendon_slack_length();
+        let lm = (x * x + h2).sqrt();
+        let inv_lm = 1.0 / lm;
+        // a division, not x·(1/lᴹ): cos α is then exactly 1 without pennation
         let cos = x / lm;
-        let lnorm = lm / l0;
-        let vscale = vmt / self.max_fiber_speed();
+        let lnorm = lm * inv_l0;
+        let vscale = vmt * self.inv_max_fiber_speed();
         let vnorm = vscale * cos;
         let (fl, dfl) = curves.active_force_length_and_derivative(lnorm);
         let (fv, dfv) = curves.force_velocity_and_derivative(vnorm, a);
         let (fpe, dfpe) = curves.passive_force_length_and_derivative(lnorm);
-        let lsl = p.tendon_slack_length;
-        let (ft, dft) = curves.tendon_force_length_and_derivative((lmt - x) / lsl);
+        let (ft, dft) = curves.tendon_force_length_and_derivative((lmt - x) * inv_lsl);
         let beta = self.fiber_damping();
         let fm = a * fl * fv + fpe + beta * vnorm;
         // chain rule through l̃(x), cos α(x) and ṽ(x)
-        let dcos = h * h / (lm * lm * lm);
-        let dfm = (a * dfl * fv + dfpe) * cos / l0 + (a * fl * dfv + beta) * vscale * dcos;
+        let dcos = h2 * inv_lm * inv_lm * inv_lm;
+        let dfm = (a * dfl * fv + dfpe) * cos * inv_l0 + (a * fl * dfv + beta) * vscale * dcos;
         Residual {
             r: fm * cos - ft,
-            dr: dfm * cos + fm * dcos + dft / lsl,
+            dr: dfm * cos + fm * dcos + dft * inv_lsl,
             fiber: FiberState {
                 fiber_length: lm,
                 norm_fiber_length: lnorm,
@@ -137,6 +158,7 @@ impl Musculotendon {
                 passive_force: fpe,
             },
             ft,
+            dft,
         }
     }
 
@@ -187,6 +209,62 @@ impl Musculotendon {
         activation: f64,
         settings: &EquilibriumSettings,
     ) -> Result<Equilibrium, MuscleError> {
+        self.solve_equilibrium(
+            musculotendon_length,
+            musculotendon_speed,
+            activation,
+            None,
+            settings,
+        )
+    }
+
+    /// Compliant-tendon equilibrium started from a fibre length guess (m), typically the
+    /// previous solution of a time or optimisation step (a warm start). Same problem,
+    /// tolerance and errors as [`Musculotendon::equilibrium_with`]; from a guess near the
+    /// solution it needs fewer residual evaluations than the cold start. A guess
+    /// that is not finite or not inside the feasible fibre lengths is ignored (cold start).
+    /// Where the residual has several roots the warm start may converge to a different one
+    /// than the cold start (the one next to the guess).
+    ///
+    /// # Errors
+    /// As [`Musculotendon::equilibrium`].
+    ///
+    /// ```
+    /// use muscle::{CurveFamily, EquilibriumSettings, MuscleParameters, Musculotendon};
+    /// let m = Musculotendon::new("m", MuscleParameters::default(), CurveFamily::default())?;
+    /// let settings = EquilibriumSettings::default();
+    /// let cold = m.equilibrium(0.31, 0.0, 0.5)?;
+    /// let warm = m.equilibrium_from(0.3101, 0.0, 0.5, cold.fiber.fiber_length, &settings)?;
+    /// assert!(warm.iterations < cold.iterations);
+    /// # Ok::<(), muscle::MuscleError>(())
+    /// ```
+    pub fn equilibrium_from(
+        &self,
+        musculotendon_length: f64,
+        musculotendon_speed: f64,
+        activation: f64,
+        fiber_length_guess: f64,
+        settings: &EquilibriumSettings,
+    ) -> Result<Equilibrium, MuscleError> {
+        self.solve_equilibrium(
+            musculotendon_length,
+            musculotendon_speed,
+            activation,
+            Some(fiber_length_guess),
+            settings,
+        )
+    }
+
+    /// The solver behind [`Musculotendon::equilibrium_with`] (`guess` = None) and
+    /// [`Musculotendon::equilibrium_from`].
+    fn solve_equilibrium(
+        &self,
+        musculotendon_length: f64,
+        musculotendon_speed: f64,
+        activation: f64,
+        guess: Option<f64>,
+        settings: &EquilibriumSettings,
+    ) -> Result<Equilibrium, MuscleError> {
         use EquilibriumStatus::{Converged, FiberAtLowerBound, TendonSlack};
         self.check_state(musculotendon_length, musculotendon_speed, activation)?;
         let (lmt, vmt, a) = (musculotendon_length, musculotendon_speed, activation);
@@ -200,24 +278,47 @@ impl Musculotendon {
             let res = self.residual(x_min, lmt, vmt, a);
             return Ok(self.finish(x_min, lmt, &res, FiberAtLowerBound, 0));
         }
-
-        // tendon at slack length: r > 0 unless the fibre cannot pull
-        let at_slack = self.residual(x_slack, lmt, vmt, a);
-        if at_slack.r <= 0.0 {
-            return Ok(self.finish(x_slack, lmt, &at_slack, TendonSlack, 1));
-        }
-        if at_slack.r <= tol {
-            return Ok(self.finish(x_slack, lmt, &at_slack, Converged, 1));
-        }
-
-        // first guess: the tendon stretched to carry the rigid-tendon fibre force
         let (lo_bound, mut lo, mut hi) = (x_min, x_min, x_slack);
-        let rigid_force = at_slack.r + self.curves().tendon_force_length(1.0);
-        let mut x = lmt - lsl * self.curves().tendon_length_guess(rigid_force);
-        if !(x > lo && x < hi) {
-            x = 0.5 * (lo + hi);
-        }
-        let mut res = self.residual(x, lmt, vmt, a);
+
+        // warm start: the guess's residual sign halves the bracket; the tendon-slack end is
+        // only evaluated if the iteration heads there (as the lower end)
+        let warm = guess
+            .map(|l| (l * l - self.fiber_width_squared()).max(0.0).sqrt())
+            .filter(|&x| x > lo && x < hi);
+        let mut upper_checked = warm.is_none();
+        let (mut x, mut res, first_iteration) = if let Some(x) = warm {
+            (x, self.residual(x, lmt, vmt, a), 1)
+        } else {
+            // tendon at slack length: r > 0 unless the fibre cannot pull
+            let at_slack = self.residual(x_slack, lmt, vmt, a);
+            if at_slack.r <= 0.0 {
+                return Ok(self.finish(x_slack, lmt, &at_slack, TendonSlack, 1));
+            }
+            if at_slack.r <= tol {
+                return Ok(self.finish(x_slack, lmt, &at_slack, Converged, 1));
+            }
+            // first guess: the tendon stretched to carry the rigid-tendon fibre force
+            let rigid_force = at_slack.r + at_slack.ft;
+            let mut x = lmt - lsl * self.curves().tendon_length_guess(rigid_force);
+            if !(x > lo && x < hi) {
+                x = 0.5 * (lo + hi);
+            } else {
+                // one Newton step on the fibre force linearised at the slack length against
+                // the exact tendon curve: accounts for the fibre shortening as the tendon
+                // stretches (about half a residual evaluation saved on average)
+                let fiber_stiffness = at_slack.dr - at_slack.dft * self.inv_tendon_slack_length();
+                let lt = (lmt - x) * self.inv_tendon_slack_length();
+                let (ft, dft) =
+                    with_kernel!(self.kernel(), k => k.tendon_force_length_and_derivative(lt));
+                let phi = rigid_force + fiber_stiffness * (x - x_slack) - ft;
+                let dphi = fiber_stiffness + dft * self.inv_tendon_slack_length();
+                let refined = x - phi / dphi;
+                if dphi > 0.0 && refined > lo && refined < hi {
+                    x = refined;
+                }
+            }
+            (x, self.residual(x, lmt, vmt, a), 2)
+        };
 
         // safeguarded Newton (as Numerical Recipes' rtsafe): bisect when the Newton step leaves
         // the bracket or is not less than half the step before it, which catches the slow
@@ -225,9 +326,11 @@ impl Musculotendon {
         // only checked if the iteration heads there.
         let mut previous_step = hi - lo;
         let mut lower_checked = false;
-        for iteration in 2..=settings.max_iterations {
+        // evaluations of the bracket ends made inside the loop
+        let mut probes = 0;
+        for iteration in first_iteration..=settings.max_iterations {
             if res.r.abs() <= tol * res.ft.max(1.0) {
-                return Ok(self.finish(x, lmt, &res, Converged, iteration));
+                return Ok(self.finish(x, lmt, &res, Converged, iteration + probes));
             }
             if res.r < 0.0 {
                 lo = x;
@@ -236,12 +339,36 @@ impl Musculotendon {
             }
             let step = res.r / res.dr;
             let newton = x - step;
-            // (a NaN Newton step also triggers the check)
+            // (a NaN Newton step also triggers the checks)
             if !lower_checked && lo == lo_bound && (newton <= lo || newton.is_nan()) {
                 lower_checked = true;
+                probes += 1;
                 let at_bound = self.residual(lo_bound, lmt, vmt, a);
                 if at_bound.r >= 0.0 {
-                    return Ok(self.finish(lo_bound, lmt, &at_bound, FiberAtLowerBound, iteration));
+                    return Ok(self.finish(
+                        lo_bound,
+                        lmt,
+                        &at_bound,
+                        FiberAtLowerBound,
+                        iteration + probes,
+                    ));
+                }
+            }
+            if !upper_checked && hi == x_slack && (newton >= hi || newton.is_nan()) {
+                upper_checked = true;
+                probes += 1;
+                let at_slack = self.residual(x_slack, lmt, vmt, a);
+                if at_slack.r <= 0.0 {
+                    return Ok(self.finish(
+                        x_slack,
+                        lmt,
+                        &at_slack,
+                        TendonSlack,
+                        iteration + probes,
+                    ));
+                }
+                if at_slack.r <= tol {
+                    return Ok(self.finish(x_slack, lmt, &at_slack, Converged, iteration + probes));
                 }
             }
             let next = if newton > lo && newton < hi && 2.0 * step.abs() <= previous_step.abs() {
@@ -253,6 +380,18 @@ impl Musculotendon {
             x = next;
             if hi - lo <= 4.0 * f64::EPSILON * hi.abs() {
                 // bracket exhausted in floating point
+                if !upper_checked && hi == x_slack {
+                    let at_slack = self.residual(x_slack, lmt, vmt, a);
+                    if at_slack.r <= 0.0 {
+                        return Ok(self.finish(
+                            x_slack,
+                            lmt,
+                            &at_slack,
+                            TendonSlack,
+                            iteration + probes + 1,
+                        ));
+                    }
+                }
                 if lo == lo_bound {
                     let at_bound = self.residual(lo_bound, lmt, vmt, a);
                     if at_bound.r >= 0.0 {
@@ -261,14 +400,14 @@ impl Musculotendon {
                             lmt,
                             &at_bound,
                             FiberAtLowerBound,
-                            iteration,
+                            iteration + probes + 1,
                         ));
                     }
                 }
                 // a sign change inside a bracket this narrow is the root to floating-point
                 // resolution (the curves are continuous)
                 let last = self.residual(x, lmt, vmt, a);
-                return Ok(self.finish(x, lmt, &last, Converged, iteration));
+                return Ok(self.finish(x, lmt, &last, Converged, iteration + probes + 1));
             }
             res = self.residual(x, lmt, vmt, a);
         }

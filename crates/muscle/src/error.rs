@@ -84,11 +84,22 @@ pub enum MuscleError {
         /// Last fibre length iterate (m).
         fiber_length: f64,
     },
+    /// A batch input slice of [`crate::MuscleSet`] does not have one entry per muscle.
+    #[error("muscle set of {expected} muscles: {quantity} has {got} entries")]
+    BatchLength {
+        /// Which slice, e.g. "musculotendon_lengths".
+        quantity: &'static str,
+        /// Number of muscles in the set.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
 }
 
 impl MuscleError {
     /// The same error with the muscle name replaced (used when a curve set validated on its
-    /// own is attached to a named muscle).
+    /// own is attached to a named muscle). [`MuscleError::BatchLength`] names no muscle and is
+    /// returned unchanged.
     #[must_use]
     pub fn with_muscle(mut self, name: &str) -> Self {
         let slot = match &mut self {
@@ -98,6 +109,7 @@ impl MuscleError {
             | Self::TendonSlackTooLong { muscle, .. }
             | Self::InvalidCurve { muscle, .. }
             | Self::NoConvergence { muscle, .. } => muscle,
+            Self::BatchLength { .. } => return self,
         };
         name.clone_into(slot);
         self

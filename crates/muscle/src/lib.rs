@@ -11,6 +11,9 @@
 //!   affine map a ↦ F ([`Musculotendon::force_affine`]), the maximum tension
 //!   ([`Musculotendon::max_tension`]) and the compliant-tendon equilibrium
 //!   ([`Musculotendon::equilibrium`]).
+//! * [`MuscleSet`]: the batch API — many validated muscles evaluated in one call into
+//!   caller-owned slices (rigid-tendon forces, affine maps, maximum tensions, equilibria
+//!   from a cold or a warm start), no allocation and no re-validation per call.
 //! * Activation dynamics ([`ActivationDynamics`]): first order with activation-dependent
 //!   time constants ([`FirstOrderActivation`]) and De Groote's tanh-smoothed form
 //!   ([`DeGrooteActivation`]).
@@ -55,6 +58,7 @@ pub mod error;
 pub mod millard;
 pub mod musculotendon;
 pub mod params;
+pub mod set;
 pub mod tendon;
 pub mod thelen;
 
@@ -69,6 +73,7 @@ pub use millard::{
 };
 pub use musculotendon::{FiberState, ForceAffine, Musculotendon, MusculotendonSpec};
 pub use params::MuscleParameters;
+pub use set::MuscleSet;
 pub use tendon::TendonCompliance;
 pub use thelen::ThelenCurves;
 

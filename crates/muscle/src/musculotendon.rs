@@ -1,7 +1,7 @@
 //! The musculotendon unit: parameters, curve family, tendon and activation model, and the
 //! rigid-tendon force quantities the optimisers need.
 
-use crate::curves::{CurveConstants, Kernel};
+use crate::curves::{CurveConstants, Kernel, with_kernel};
 use crate::{
     ActivationDynamics, CurveFamily, HillCurves, MuscleError, MuscleParameters, TendonCompliance,
 };
@@ -57,6 +57,14 @@ pub struct Musculotendon {
     min_fiber_length: f64,
     /// Minimum fibre length along the tendon (m).
     min_fiber_length_along: f64,
+    /// h² (m²).
+    fiber_width_squared: f64,
+    /// 1/l₀ᴹ (1/m).
+    inv_optimal_fiber_length: f64,
+    /// 1/lₛᵀ (1/m).
+    inv_tendon_slack_length: f64,
+    /// 1/(v_max·l₀ᴹ) (s/m).
+    inv_max_fiber_speed: f64,
     /// Cached curve constants.
     constants: CurveConstants,
 }
@@ -75,7 +83,7 @@ impl From<Musculotendon> for MusculotendonSpec {
 }
 
 /// Fibre kinematics and curve values at one fibre length along the tendon.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FiberState {
     /// Fibre length lᴹ (m).
     pub fiber_length: f64,
@@ -95,7 +103,7 @@ pub struct FiberState {
 
 /// The force a rigid-tendon muscle exerts as an affine function of activation:
 /// F(a) = gain·a + bias (N).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ForceAffine {
     /// Force per unit activation F₀·f_L·f_V·cos α (N).
     pub gain: f64,
@@ -182,6 +190,10 @@ impl Musculotendon {
             max_fiber_speed: p.max_fiber_speed(),
             min_fiber_length,
             min_fiber_length_along,
+            fiber_width_squared: fiber_width * fiber_width,
+            inv_optimal_fiber_length: 1.0 / p.optimal_fiber_length,
+            inv_tendon_slack_length: 1.0 / p.tendon_slack_length,
+            inv_max_fiber_speed: 1.0 / p.max_fiber_speed(),
             constants: CurveConstants::of(&spec.curves),
             spec,
         })
@@ -291,15 +303,31 @@ impl Musculotendon {
     /// The curves with their cached constants.
     #[inline]
     pub(crate) fn kernel(&self) -> Kernel<'_> {
-        Kernel {
-            curves: &self.spec.curves,
-            constants: self.constants,
-        }
+        Kernel::new(&self.spec.curves, self.constants)
     }
 
-    /// v_max·l₀ᴹ (m/s).
-    pub(crate) fn max_fiber_speed(&self) -> f64 {
-        self.max_fiber_speed
+    /// h² (m²).
+    #[inline]
+    pub(crate) fn fiber_width_squared(&self) -> f64 {
+        self.fiber_width_squared
+    }
+
+    /// 1/l₀ᴹ (1/m).
+    #[inline]
+    pub(crate) fn inv_optimal_fiber_length(&self) -> f64 {
+        self.inv_optimal_fiber_length
+    }
+
+    /// 1/lₛᵀ (1/m).
+    #[inline]
+    pub(crate) fn inv_tendon_slack_length(&self) -> f64 {
+        self.inv_tendon_slack_length
+    }
+
+    /// 1/(v_max·l₀ᴹ) (s/m).
+    #[inline]
+    pub(crate) fn inv_max_fiber_speed(&self) -> f64 {
+        self.inv_max_fiber_speed
     }
 
     /// Checks a state: finite lengths and speeds, activation in [0, 1], l_MT > lₛᵀ.
@@ -352,12 +380,22 @@ impl Musculotendon {
         musculotendon_speed: f64,
         activation: f64,
     ) -> FiberState {
-        let h = self.fiber_width;
-        let fiber_length = (along * along + h * h).sqrt();
+        with_kernel!(self.kernel(), k => self.fiber_state_with(&k, along, musculotendon_speed, activation))
+    }
+
+    /// [`Musculotendon::fiber_state_along`] with the family's kernel.
+    #[inline]
+    fn fiber_state_with<K: HillCurves>(
+        &self,
+        curves: &K,
+        along: f64,
+        musculotendon_speed: f64,
+        activation: f64,
+    ) -> FiberState {
+        let fiber_length = (along * along + self.fiber_width_squared).sqrt();
         let cos_pennation = along / fiber_length;
-        let norm_fiber_length = fiber_length / self.spec.parameters.optimal_fiber_length;
-        let norm_fiber_velocity = musculotendon_speed * cos_pennation / self.max_fiber_speed;
-        let curves = self.kernel();
+        let norm_fiber_length = fiber_length * self.inv_optimal_fiber_length;
+        let norm_fiber_velocity = musculotendon_speed * cos_pennation * self.inv_max_fiber_speed;
         let active_force_length = curves.active_force_length(norm_fiber_length);
         let force_velocity = curves.force_velocity(norm_fiber_velocity, activation);
         let passive_force = curves.passive_force_length(norm_fiber_length);

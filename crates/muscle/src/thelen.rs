@@ -178,18 +178,21 @@ impl ThelenCurves {
 }
 
 impl HillCurves for ThelenCurves {
+    #[inline]
     fn active_force_length_and_derivative(&self, norm_fiber_length: f64) -> (f64, f64) {
         let d = norm_fiber_length - 1.0;
         let f = (-d * d / self.active_shape).exp();
         (f, -2.0 * d / self.active_shape * f)
     }
 
+    #[inline]
     fn passive_force_length_and_derivative(&self, norm_fiber_length: f64) -> (f64, f64) {
         self.passive_with(norm_fiber_length, self.passive_denominator())
     }
 
     /// Force–velocity multiplier at normalised fibre velocity ṽ (units of v_max, negative
     /// when shortening) and activation a: the exact inverse of [`ThelenCurves::fiber_velocity`].
+    #[inline]
     fn force_velocity_and_derivative(
         &self,
         norm_fiber_velocity: f64,
@@ -220,9 +223,21 @@ impl HillCurves for ThelenCurves {
         (f0 + (v - v0) / slope, 1.0 / slope)
     }
 
+    #[inline]
     fn tendon_force_length_and_derivative(&self, norm_tendon_length: f64) -> (f64, f64) {
+        self.tendon_with(norm_tendon_length, self.tendon_toe())
+    }
+}
+
+impl ThelenCurves {
+    /// f_T and its derivative with a precomputed [`ThelenCurves::tendon_toe`].
+    #[inline]
+    pub(crate) fn tendon_with(
+        &self,
+        norm_tendon_length: f64,
+        (toe, klin): (f64, f64),
+    ) -> (f64, f64) {
         let x = norm_tendon_length - 1.0;
-        let (toe, klin) = self.tendon_toe();
         if x > toe {
             (klin * (x - toe) + TOE_FORCE, klin)
         } else if x > 0.0 {

@@ -39,10 +39,7 @@
 mod common;
 
 use common::{MaxError, gait2392, num, rows};
-use muscle::{
-    CurveFamily, EquilibriumStatus, FirstOrderActivation, HillCurves, MillardCurveParameters,
-    MillardCurves, Musculotendon,
-};
+use muscle::{EquilibriumStatus, HillCurves};
 use std::collections::HashMap;
 
 /// Relative rounding of the 12-significant-digit fixture values.
@@ -53,20 +50,6 @@ enum Family {
     Thelen,
     DeGroote,
     Millard,
-}
-
-/// Millard2012EquilibriumMuscle as OpenSim configures it without fibre damping.
-fn millard_muscle(g: &common::Gait2392Muscle) -> Musculotendon {
-    let mut p = MillardCurveParameters::default();
-    p.force_velocity.concentric_slope_at_vmax = 0.5 * p.force_velocity.concentric_slope_near_vmax;
-    p.force_velocity.eccentric_slope_at_vmax = 0.5 * p.force_velocity.eccentric_slope_near_vmax;
-    let curves = CurveFamily::Millard(MillardCurves::new(p).expect("valid Millard curves"));
-    Musculotendon::new(g.name.clone(), g.parameters, curves)
-        .expect("valid gait2392 parameters")
-        .with_activation(muscle::ActivationDynamics::FirstOrder(
-            FirstOrderActivation::millard(),
-        ))
-        .expect("valid activation")
 }
 
 fn compare(file: &str, family: Family) {
@@ -93,7 +76,7 @@ fn compare(file: &str, family: Family) {
         let m = match family {
             Family::Thelen => g.thelen_muscle(),
             Family::DeGroote => g.degroote_muscle(),
-            Family::Millard => millard_muscle(g),
+            Family::Millard => g.millard_muscle(),
         };
         let (a, lmt, vmt) = (num(&r[2]), num(&r[3]), num(&r[4]));
         let (lm_os, ft_os) = (num(&r[5]), num(&r[6]));

@@ -2,7 +2,10 @@
 
 #![allow(dead_code)]
 
-use muscle::{CurveFamily, DeGrooteCurves, MuscleParameters, Musculotendon, ThelenCurves};
+use muscle::{
+    ActivationDynamics, CurveFamily, DeGrooteCurves, FirstOrderActivation, MillardCurveParameters,
+    MillardCurves, MuscleParameters, Musculotendon, ThelenCurves,
+};
 
 /// Path of a fixture in `assets/reference/muscle/` (made by
 /// `scripts/reference/muscle_opensim.py` with OpenSim 4.6).
@@ -105,5 +108,22 @@ impl Gait2392Muscle {
             CurveFamily::DeGroote(DeGrooteCurves::opensim()),
         )
         .expect("valid gait2392 parameters")
+    }
+
+    /// Millard2012EquilibriumMuscle as OpenSim configures it without fibre damping: curve
+    /// defaults, except that OpenSim's classic-Hill mode raises the force–velocity end slopes
+    /// to half the near-v_max slopes.
+    pub fn millard_muscle(&self) -> Musculotendon {
+        let mut p = MillardCurveParameters::default();
+        p.force_velocity.concentric_slope_at_vmax =
+            0.5 * p.force_velocity.concentric_slope_near_vmax;
+        p.force_velocity.eccentric_slope_at_vmax = 0.5 * p.force_velocity.eccentric_slope_near_vmax;
+        let curves = CurveFamily::Millard(MillardCurves::new(p).expect("valid Millard curves"));
+        Musculotendon::new(self.name.clone(), self.parameters, curves)
+            .expect("valid gait2392 parameters")
+            .with_activation(ActivationDynamics::FirstOrder(
+                FirstOrderActivation::millard(),
+            ))
+            .expect("valid activation")
     }
 }
