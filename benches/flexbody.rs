@@ -1,15 +1,20 @@
-//! flexbody: whole simulations with the generalized-α integrator.
+//! flexbody: whole simulations with the generalized-α and BDF integrators.
 //! * `flexible_pendulum_10el`: the Exudyn cross-check model
 //!   (`assets/reference/flexbody/flexible_pendulum.model.json`: 10 Timoshenko elements, 33
 //!   coordinates, 2 constraints), h = 5e-4 s, 1 s (2000 steps) — the same model, elements and
 //!   steps as `scripts/reference/flexbody_exudyn_pendulum.py`; `scripts/bench/flexbody_exudyn.py`
 //!   prints the ratio.
 //! * `rigid_pendulum_1s`: one rigid body, h = 1e-3 s, 1000 steps.
+//! * `andrews_bdf_0.03s`: Andrews' squeezing mechanism (7 bodies, 21 coordinates, 20
+//!   constraints; Bari test set) to t = 0.03 s with BDF at rtol = atol = ANDREWS_TOL, the
+//!   tolerance at which `crates/flexbody/tests/andrews.rs` measures ≥ 8 digits in every angle.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flexbody::*;
 use std::hint::black_box;
+
+const ANDREWS_TOL: f64 = 1e-10;
 
 const PENDULUM: &str = include_str!("../assets/reference/flexbody/flexible_pendulum.model.json");
 
@@ -52,6 +57,17 @@ fn benches(c: &mut Criterion) {
     .expect("model");
     g.bench_function("rigid_pendulum_1s", |b| {
         b.iter(|| black_box(run(&rigid, 1e-3, 1.0)))
+    });
+    let andrews = Model::new(flexbody::benchmarks::andrews(
+        flexbody::benchmarks::ANDREWS_INITIAL_ANGLES,
+    ))
+    .expect("model");
+    let (q, v) = andrews.initial_state();
+    let s0 = consistent_state(&andrews, &q, &v, 0.0).expect("consistent");
+    let mut bdf = Bdf::new(ANDREWS_TOL, ANDREWS_TOL);
+    bdf.output_every = usize::MAX;
+    g.bench_function("andrews_bdf_0.03s", |b| {
+        b.iter(|| black_box(simulate(&andrews, &bdf, &s0, 0.03).expect("simulate")))
     });
     g.finish();
 }

@@ -86,6 +86,31 @@ pub enum FlexError {
         /// Last Newton increment norm.
         residual: f64,
     },
+    /// The corrector (Newton) iteration of an implicit multistep method kept failing: the
+    /// step was cut `failures` times in a row without convergence.
+    #[error(
+        "Newton iteration failed {failures} times in a row at t = {time} s (last step {step:e} s, weighted increment {increment:e})"
+    )]
+    NewtonFailure {
+        /// Time reached.
+        time: f64,
+        /// The last step tried.
+        step: f64,
+        /// Consecutive convergence failures.
+        failures: usize,
+        /// Weighted norm of the last Newton increment.
+        increment: f64,
+    },
+    /// The step budget of a variable-step run was used up before the end time.
+    #[error("step limit {steps} reached at t = {time} s (end time {t_end} s)")]
+    StepLimit {
+        /// Time reached.
+        time: f64,
+        /// Accepted steps taken.
+        steps: usize,
+        /// The requested end time.
+        t_end: f64,
+    },
     /// The solution became non-finite (NaN or ∞).
     #[error("non-finite state at t = {time} s in body `{body}`")]
     NonFinite {

@@ -10,6 +10,10 @@
 //! K_t and C_t (the tangent stiffness and damping of M q̈ − Q + C_qᵀλ) are taken by forward
 //! differences of the residual, C_q is analytic. The matrix is kept between iterations and
 //! steps (modified Newton) and refreshed when convergence slows.
+//!
+//! [`simulate`] runs any [`Scheme`]: [`GeneralizedAlpha`] here, [`Bdf`](crate::bdf::Bdf) in
+//! [`bdf`](crate::bdf); both return the same [`Solution`] of [`Sample`]s with energy and
+//! constraint-drift monitors.
 
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 use serde::{Deserialize, Serialize};
@@ -580,17 +584,12 @@ impl<'m> Integrator<'m> {
     /// [`FlexError::StepSizeUnderflow`], [`FlexError::SingularMatrix`], [`FlexError::NonFinite`].
     pub fn step(&mut self, state: &mut State, h: f64) -> Result<(), FlexError> {
         if self.try_step(state, h)? {
-            for i in 0..self.model.nq {
-                if !self.q[i].is_finite() || !self.v[i].is_finite() {
-                    let body = (0..self.model.nbody())
-                        .find(|&b| self.model.body_coordinates(b).contains(&i))
-                        .map_or("?", |b| self.model.body_name(b));
-                    return Err(FlexError::NonFinite {
-                        time: state.t + h,
-                        body: body.to_string(),
-                    });
-                }
-            }
+            check_finite(
+                self.model,
+                state.t + h,
+                self.q.as_slice(),
+                self.v.as_slice(),
+            )?;
             self.previous_qdd.copy_from(&state.qdd);
             self.previous_lambda.copy_from(&state.lambda);
             self.previous_step = h;
@@ -637,54 +636,107 @@ impl<'m> Integrator<'m> {
 
     /// Monitors of a state.
     pub fn sample(&mut self, state: &State) -> Sample {
-        let model = self.model;
-        let d = &mut self.data;
-        let energy = model.energy(state.q.as_slice(), state.v.as_slice(), d);
-        let (mut pos, mut vel) = (0.0, 0.0);
-        if model.nc > 0 {
-            model.constraints(state.q.as_slice(), state.t, d);
-            model.constraint_jacobian(state.q.as_slice(), d);
-            pos = d.constraints.amax();
-            vel = (&d.jacobian * &state.v + &d.constraints_t).amax();
-        }
-        Sample {
-            t: state.t,
-            q: state.q.clone(),
-            v: state.v.clone(),
-            lambda: state.lambda.clone(),
-            energy,
-            position_residual: pos,
-            velocity_residual: vel,
-        }
+        sample(
+            self.model,
+            &mut self.data,
+            state.t,
+            &state.q,
+            &state.v,
+            &state.lambda,
+        )
     }
 }
 
-/// Integrates `model` from a consistent `initial` state to `t_end` with fixed steps
-/// (the last step shortened to land on `t_end`).
+/// The output sample of (t, q, v, λ) with its energy and constraint-drift monitors (shared
+/// by every [`Scheme`]).
+pub(crate) fn sample(
+    model: &Model,
+    d: &mut Data,
+    t: f64,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    lambda: &DVector<f64>,
+) -> Sample {
+    let energy = model.energy(q.as_slice(), v.as_slice(), d);
+    let (mut pos, mut vel) = (0.0, 0.0);
+    if model.nc > 0 {
+        model.constraints(q.as_slice(), t, d);
+        model.constraint_jacobian(q.as_slice(), d);
+        pos = d.constraints.amax();
+        vel = (&d.jacobian * v + &d.constraints_t).amax();
+    }
+    Sample {
+        t,
+        q: q.clone(),
+        v: v.clone(),
+        lambda: lambda.clone(),
+        energy,
+        position_residual: pos,
+        velocity_residual: vel,
+    }
+}
+
+/// [`FlexError::NonFinite`] naming the body of the first non-finite coordinate or velocity.
+pub(crate) fn check_finite(model: &Model, t: f64, q: &[f64], v: &[f64]) -> Result<(), FlexError> {
+    for i in 0..model.nq {
+        if !q[i].is_finite() || !v[i].is_finite() {
+            let body = (0..model.nbody())
+                .find(|&b| model.body_coordinates(b).contains(&i))
+                .map_or("?", |b| model.body_name(b));
+            return Err(FlexError::NonFinite {
+                time: t,
+                body: body.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A time-integration scheme for `M q̈ + C_qᵀλ = Q`, `C = 0`: the settings of one method
+/// ([`GeneralizedAlpha`] or [`Bdf`](crate::bdf::Bdf)), run by [`simulate`].
+pub trait Scheme {
+    /// Integrates `model` from a consistent `initial` state to `t_end`.
+    ///
+    /// # Errors
+    /// The method's typed failures, with the time reached.
+    fn integrate(&self, model: &Model, initial: &State, t_end: f64) -> Result<Solution, FlexError>;
+}
+
+impl Scheme for GeneralizedAlpha {
+    /// Fixed steps h (the last one shortened to land on `t_end`).
+    fn integrate(&self, model: &Model, initial: &State, t_end: f64) -> Result<Solution, FlexError> {
+        let mut integ = Integrator::new(model, self.clone())?;
+        let mut state = initial.clone();
+        integ.start(&mut state)?;
+        let mut samples = vec![integ.sample(&state)];
+        let h = self.step;
+        let nsteps = ((t_end - state.t) / h - 1e-9).ceil().max(0.0) as usize;
+        for k in 0..nsteps {
+            let hk = if k + 1 == nsteps { t_end - state.t } else { h };
+            integ.step(&mut state, hk)?;
+            if (k + 1) % self.output_every == 0 || k + 1 == nsteps {
+                samples.push(integ.sample(&state));
+            }
+        }
+        Ok(Solution {
+            samples,
+            stats: integ.stats,
+        })
+    }
+}
+
+/// Integrates `model` from a consistent `initial` state to `t_end` with the scheme
+/// `settings`: [`GeneralizedAlpha`] (fixed steps, the last one shortened to land on
+/// `t_end`) or [`Bdf`](crate::bdf::Bdf) (variable order and step).
 ///
 /// # Errors
-/// Those of [`Integrator::new`] and [`Integrator::step`], with the time reached.
-pub fn simulate(
+/// Those of the scheme ([`Integrator::new`] and [`Integrator::step`] for generalized-α), with
+/// the time reached.
+pub fn simulate<S: Scheme + ?Sized>(
     model: &Model,
-    settings: &GeneralizedAlpha,
+    settings: &S,
     initial: &State,
     t_end: f64,
 ) -> Result<Solution, FlexError> {
-    let mut integ = Integrator::new(model, settings.clone())?;
-    let mut state = initial.clone();
-    integ.start(&mut state)?;
-    let mut samples = vec![integ.sample(&state)];
-    let h = settings.step;
-    let nsteps = ((t_end - state.t) / h - 1e-9).ceil().max(0.0) as usize;
-    for k in 0..nsteps {
-        let hk = if k + 1 == nsteps { t_end - state.t } else { h };
-        integ.step(&mut state, hk)?;
-        if (k + 1) % settings.output_every == 0 || k + 1 == nsteps {
-            samples.push(integ.sample(&state));
-        }
-    }
-    Ok(Solution {
-        samples,
-        stats: integ.stats,
-    })
+    settings.integrate(model, initial, t_end)
 }

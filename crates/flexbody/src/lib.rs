@@ -14,9 +14,13 @@
 //! * [`statics`]: [`static_equilibrium`] (preloaded starts, static deflections).
 //! * [`function`]: prescribed functions of time, including quintic [`TimeFunction::Hermite`]
 //!   tables for joint trajectories from inverse kinematics.
-//! * [`integrator`]: [`consistent_state`] and generalized-α [`simulate`] for
-//!   `M q̈ + C_qᵀλ = Q`, `C = 0`; λ of a driver is its actuator force or torque (−λ on the
-//!   driven side).
+//! * [`integrator`]: [`consistent_state`], the [`Scheme`] trait and [`simulate`] for
+//!   `M q̈ + C_qᵀλ = Q`, `C = 0`, with generalized-α ([`GeneralizedAlpha`], index 3, fixed
+//!   step); λ of a driver is its actuator force or torque (−λ on the driven side).
+//! * [`bdf`]: [`Bdf`], variable-order (1–5) variable-step BDF (DASSL's Gear method) on the
+//!   stabilised index-2 (Gear–Gupta–Leimkuhler) form, with local error control; the same
+//!   [`Solution`] and monitors.
+//! * [`benchmarks`]: published benchmark models (Andrews' squeezing mechanism).
 //!
 //! The multibody layer is planar (the source paper's mechanisms are planar); the beam
 //! element is 3-D and the planar bodies use its in-plane restriction.
@@ -43,8 +47,15 @@
 //! let last = sol.samples.last().unwrap();
 //! assert!(last.position_residual < 1e-10);
 //! assert!((last.energy.total() - sol.samples[0].energy.total()).abs() < 1e-5);
+//! // the same with BDF at rtol = atol = 1e-9: no drift at position or velocity level
+//! let bdf = simulate(&model, &Bdf::new(1e-9, 1e-9), &start, 0.2).unwrap();
+//! let end = bdf.samples.last().unwrap();
+//! assert!(end.position_residual < 1e-12 && end.velocity_residual < 1e-10);
+//! assert!((end.q[2] - last.q[2]).abs() < 1e-5);
 //! ```
+pub mod bdf;
 pub mod beam;
+pub mod benchmarks;
 mod error;
 mod flexible;
 pub mod function;
@@ -53,10 +64,11 @@ pub mod model;
 pub mod statics;
 pub mod system;
 
+pub use bdf::Bdf;
 pub use error::FlexError;
 pub use function::TimeFunction;
 pub use integrator::{
-    GeneralizedAlpha, Integrator, Sample, Solution, State, Stats, consistent_state,
+    GeneralizedAlpha, Integrator, Sample, Scheme, Solution, State, Stats, consistent_state,
     constrained_accelerations, simulate,
 };
 pub use model::*;
