@@ -286,3 +286,64 @@ fn full_study_writes_outputs() {
     assert!(html.contains("PFLJM") && html.contains("<img"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Linear interpolation of `y(t)` at `t` on the sample times `ts` (increasing).
+fn at(ts: &[f64], ys: &[f64], t: f64) -> f64 {
+    let k = ts.partition_point(|&x| x < t).clamp(1, ts.len() - 1);
+    let (t0, t1) = (ts[k - 1], ts[k]);
+    let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+    ys[k - 1] + w * (ys[k] - ys[k - 1])
+}
+
+/// The two integrators (index-3 generalized-α at the configured fixed step, and the
+/// variable-order BDF on the stabilised index-2 form at tolerance 1e-6) solve the same DAE:
+/// their end-effector trajectories must agree within 1e-5 m, ten times the BDF's local
+/// tolerance on positions (generalized-α's O(h²) error at h = 1e-4 on the arm's ≤ 40 Hz
+/// modes is (ωh)² ≈ 6e-4 of millimetre deflections, ~1e-7 m; BDF's samples are interpolated
+/// linearly onto generalized-α's 0.5 ms output times, ~1e-7 m more on these paths). The
+/// BDF keeps C = 0 to its Newton tolerance, below the local tolerance 1e-6.
+#[test]
+fn bdf_and_generalized_alpha_agree_on_the_end_effector() {
+    for name in ["SFLM", "PRM"] {
+        let (cfg, file) = bundled(name);
+        let t_end = cfg.simulation.duration;
+        let ga = simulate_config(&cfg, &file, BuildOptions::default(), t_end).unwrap();
+        let mut bdf_cfg = cfg.clone();
+        bdf_cfg.simulation.integrator = apps::manipulator::IntegratorKind::Bdf;
+        let bdf = simulate_config(&bdf_cfg, &file, BuildOptions::default(), t_end).unwrap();
+        let (tg, tb) = (col(&ga, "t (s)"), col(&bdf, "t (s)"));
+        assert!(
+            (tb.last().unwrap() - t_end).abs() < 1e-12,
+            "{name}: BDF reached t_end"
+        );
+        let (xg, yg) = (
+            col(&ga, "end effector x (m)"),
+            col(&ga, "end effector y (m)"),
+        );
+        let (xb, yb) = (
+            col(&bdf, "end effector x (m)"),
+            col(&bdf, "end effector y (m)"),
+        );
+        let path: f64 = xg
+            .windows(2)
+            .zip(yg.windows(2))
+            .map(|(x, y)| (x[1] - x[0]).hypot(y[1] - y[0]))
+            .sum();
+        let worst = tg
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| (at(&tb, &xb, t) - xg[i]).hypot(at(&tb, &yb, t) - yg[i]))
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}: BDF vs generalized-alpha end effector max {:.3e} m = {:.3} % of the {:.4} m path; steps {} vs {}",
+            worst,
+            100.0 * worst / path,
+            path,
+            bdf.summary.work.0,
+            ga.summary.work.0
+        );
+        assert!(worst < 1e-5, "{name}: {worst} m of {path} m");
+        let residual = bdf.summary.max_constraint_residual;
+        assert!(residual < 1e-6, "{name}: constraint residual {residual:e}");
+    }
+}

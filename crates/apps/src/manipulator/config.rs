@@ -29,6 +29,15 @@ pub struct Simulation {
     pub step: f64,
     /// Generalized-α spectral radius ρ∞ ∈ [0, 1].
     pub spectral_radius: f64,
+    /// The integrator of the run. Default: generalized-α (`step`, `spectral_radius`); `bdf`
+    /// is the variable-order, variable-step BDF (Gear's method, as the paper used) at
+    /// `bdf_tolerance`.
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Relative and absolute local error tolerance of the BDF (on m, rad, m/s, rad/s).
+    /// Default: 1e-6.
+    #[serde(default = "default_bdf_tolerance")]
+    pub bdf_tolerance: f64,
     /// Platform speed v (m/s).
     pub speed: f64,
     /// Payload mass at the end effector (kg).
@@ -37,6 +46,21 @@ pub struct Simulation {
     pub payload_inertia: f64,
     /// Gravitational acceleration (m/s²), acting along −y.
     pub gravity: f64,
+}
+
+/// Which integrator solves the constrained dynamics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Index-3 generalized-α (Arnold–Brüls) with the fixed `step`.
+    #[default]
+    GeneralizedAlpha,
+    /// Variable-order, variable-step BDF on the stabilised index-2 form (`flexbody::Bdf`).
+    Bdf,
+}
+
+fn default_bdf_tolerance() -> f64 {
+    1e-6
 }
 
 /// The road bump (paper Table 1: A, H).
@@ -270,6 +294,14 @@ impl ManipulatorConfig {
                 "simulation.spectral_radius",
                 s.spectral_radius,
                 "must be in [0, 1]",
+            ));
+        }
+        if !(s.bdf_tolerance > 0.0 && s.bdf_tolerance <= 1e-2) {
+            return Err(config_error(
+                file,
+                "simulation.bdf_tolerance",
+                s.bdf_tolerance,
+                "must be in (0, 1e-2]",
             ));
         }
         finite("simulation.speed", s.speed)?;

@@ -28,12 +28,12 @@ pub mod model;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use flexbody::{GeneralizedAlpha, Model, consistent_state, simulate, static_equilibrium};
+use flexbody::{Bdf, GeneralizedAlpha, Model, consistent_state, simulate, static_equilibrium};
 use nalgebra::{DMatrix, DVector, Vector2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-pub use config::{ArmKind, ManipulatorConfig};
+pub use config::{ArmKind, IntegratorKind, ManipulatorConfig};
 pub use model::{BuildOptions, Built, build};
 
 use crate::cli::{ensure_dir, progress, say};
@@ -160,9 +160,20 @@ pub fn simulate_config(
         }
     }
     let start = consistent_state(m, &eq.q, &v0, 0.0)?;
-    let mut settings = GeneralizedAlpha::new(cfg.simulation.step, cfg.simulation.spectral_radius);
-    settings.output_every = ((OUTPUT_INTERVAL / cfg.simulation.step).round() as usize).max(1);
-    let sol = simulate(m, &settings, &start, t_end)?;
+    let sim = &cfg.simulation;
+    let sol = match sim.integrator {
+        IntegratorKind::GeneralizedAlpha => {
+            let mut settings = GeneralizedAlpha::new(sim.step, sim.spectral_radius);
+            settings.output_every = ((OUTPUT_INTERVAL / sim.step).round() as usize).max(1);
+            simulate(m, &settings, &start, t_end)?
+        }
+        IntegratorKind::Bdf => {
+            let mut settings = Bdf::new(sim.bdf_tolerance, sim.bdf_tolerance);
+            // every accepted step is a sample; the cap keeps them dense enough for the plots
+            settings.max_step = Some(OUTPUT_INTERVAL);
+            simulate(m, &settings, &start, t_end)?
+        }
+    };
 
     let pc = m.body_coordinates(built.platform).start;
     let speed = if options.stationary {
