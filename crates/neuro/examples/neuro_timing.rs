@@ -2,13 +2,34 @@
 //!
 //! Usage: `neuro_timing <x.f64> <channels> <frames> <w_init.f64> <components> <reps> <tol> <max_iter>`
 //! where the files hold little-endian f64 in row-major order (numpy `tofile`). Prints one JSON
-//! line: `{"seconds": [...], "iterations": n, "whiten_seconds": [...]}`.
+//! line: `{"seconds": [...], "cpu_seconds": [...], "iterations": n, "whiten_seconds": [...]}`
+//! (`cpu_seconds`: CPU time of the process, all threads, from `/proc/self/stat`; on a loaded
+//! machine it is steadier than the wall time).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use std::time::Instant;
 
 use faer::Mat;
 use neuro::{FastIcaSettings, fast_ica_with_init, whiten};
+
+/// CPU time (user + system, all threads) of this process in seconds, or NaN off Linux.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // fields after the command name in parentheses: utime and stime are the 12th and 13th
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let tick = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
+    match (tick(11), tick(12)) {
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => f64::NAN,
+    }
+}
 
 fn read_f64(path: &str, rows: usize, cols: usize) -> Mat<f64> {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -90,19 +111,21 @@ fn main() {
         ..Default::default()
     };
     let mut seconds = Vec::new();
+    let mut cpu = Vec::new();
     let mut whiten_seconds = Vec::new();
     let mut iterations = 0;
     for _ in 0..reps {
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), cpu_seconds());
         let ica = fast_ica_with_init(x.as_ref(), w0.as_ref(), &settings).expect("fast_ica");
         seconds.push(t0.elapsed().as_secs_f64());
+        cpu.push(cpu_seconds() - c0);
         iterations = ica.rotation.iterations[0];
         let t1 = Instant::now();
         let _ = whiten(x.as_ref(), k, &settings.whitening).expect("whiten");
         whiten_seconds.push(t1.elapsed().as_secs_f64());
     }
     println!(
-        "{{\"seconds\": {seconds:?}, \"iterations\": {iterations}, \"whiten_seconds\": {whiten_seconds:?}, \"threads\": {}}}",
+        "{{\"seconds\": {seconds:?}, \"cpu_seconds\": {cpu:?}, \"iterations\": {iterations}, \"whiten_seconds\": {whiten_seconds:?}, \"threads\": {}}}",
         rayon::current_num_threads()
     );
 }

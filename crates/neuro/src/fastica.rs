@@ -14,11 +14,13 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par, get_global_parallelism};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::elementwise;
 use crate::error::{NeuroError, Result};
 use crate::linalg::{check_finite, check_shape, gaussian_matrix, serde_mat};
-use crate::whitening::{Whitening, WhiteningSettings, whiten};
+use crate::whitening::{Whitening, WhiteningSettings, whiten, whiten_full_rank};
 
 /// Frames per component below which separation is unreliable (synthetic tests with 1190
 /// channels × 1344 frames fail from ~70 components on, i.e. below ~20 frames per component).
@@ -48,32 +50,11 @@ impl Contrast {
     /// Applies `g` in place to `u` and returns the sum of `g′` over it.
     #[inline]
     fn apply(self, u: &mut [f64]) -> f64 {
-        let mut sum_dg = 0.0;
         match self {
-            Contrast::LogCosh { alpha } => {
-                for x in u.iter_mut() {
-                    let t = (alpha * *x).tanh();
-                    *x = t;
-                    sum_dg += alpha * (1.0 - t * t);
-                }
-            }
-            Contrast::Exp => {
-                for x in u.iter_mut() {
-                    let x2 = *x * *x;
-                    let e = (-0.5 * x2).exp();
-                    sum_dg += (1.0 - x2) * e;
-                    *x *= e;
-                }
-            }
-            Contrast::Cube => {
-                for x in u.iter_mut() {
-                    let x2 = *x * *x;
-                    sum_dg += 3.0 * x2;
-                    *x *= x2;
-                }
-            }
+            Contrast::LogCosh { alpha } => elementwise::logcosh_in_place(u, alpha),
+            Contrast::Exp => elementwise::exp_contrast_in_place(u),
+            Contrast::Cube => elementwise::cube_in_place(u),
         }
-        sum_dg
     }
 }
 
@@ -356,11 +337,7 @@ pub(crate) fn whiten_for(
 ) -> Result<(Whitening, Mat<f64>)> {
     match settings.n_components {
         Some(k) => whiten(data, k, &settings.whitening),
-        None => {
-            // fit with one component to learn the rank, then keep all of it
-            let (w, _) = whiten(data, 1, &settings.whitening)?;
-            whiten(data, w.rank, &settings.whitening)
-        }
+        None => whiten_full_rank(data, &settings.whitening),
     }
 }
 
@@ -474,55 +451,98 @@ impl Decorrelation {
     }
 }
 
+/// Least frames per block of the symmetric iteration (`⌊n / 320⌋` blocks, at least one):
+/// the blocks are fixed by the data size alone, so the summation order (and thus the
+/// result) does not depend on the number of threads, and stay large enough for efficient
+/// products (1344 frames: 4 blocks of 336).
+const MIN_FRAMES_PER_BLOCK: usize = 320;
+
+/// One block of frames of the symmetric fixed-point step, with its own buffers.
+struct FrameBlock {
+    /// This block's frames × components slice of `zᵀ`.
+    zt: Mat<f64>,
+    /// Projections `zᵀ Wᵀ` (frames × components), overwritten by `g` of them.
+    proj: Mat<f64>,
+    /// Partial `g(W z) zᵀ` over this block, k × k.
+    partial: Mat<f64>,
+    /// Partial sums of `g′` per component.
+    sum_dg: Vec<f64>,
+}
+
+impl FrameBlock {
+    /// `partial = g(W z_b) z_bᵀ`, `sum_dg = Σ_b g′(W z_b)` (sequential products: the blocks
+    /// are what runs in parallel).
+    fn step(&mut self, w: MatRef<'_, f64>, contrast: Contrast) {
+        matmul(
+            self.proj.as_mut(),
+            Accum::Replace,
+            self.zt.as_ref(),
+            w.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        for (c, s) in self.sum_dg.iter_mut().enumerate() {
+            *s = contrast.apply(self.proj.col_as_slice_mut(c));
+        }
+        matmul(
+            self.partial.as_mut(),
+            Accum::Replace,
+            self.proj.transpose(),
+            self.zt.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+    }
+}
+
 fn symmetric(
     z: MatRef<'_, f64>,
     w_init: MatRef<'_, f64>,
     settings: &FastIcaSettings,
 ) -> IcaRotation {
     let (k, n) = (z.nrows(), z.ncols());
-    // the per-iteration products are small: threads cost more in synchronisation than they
-    // gain (measured 4× slower with 2 threads on a loaded 2-core machine)
-    let par = Par::Seq;
     let contrast = settings.contrast;
     // k × k work is too small to gain from threads
     let mut dec = Decorrelation::new(k, Par::Seq);
-    // frames × components copy of z, so both products read contiguous columns
-    let zt = z.transpose().to_owned();
+    // the frames are cut into fixed blocks run as rayon tasks: a thread that finds no free
+    // helper runs the blocks itself, so under load this degrades to sequential instead of
+    // waiting at fine-grained barriers (faer's threaded products of this size were measured
+    // 4× slower than sequential on a loaded 2-core machine)
+    let nblock = (n / MIN_FRAMES_PER_BLOCK).max(1);
+    let mut blocks: Vec<FrameBlock> = (0..nblock)
+        .map(|b| {
+            let (start, end) = (b * n / nblock, (b + 1) * n / nblock);
+            FrameBlock {
+                // frames × components copy, so both products read contiguous columns
+                zt: z.subcols(start, end - start).transpose().to_owned(),
+                proj: Mat::zeros(end - start, k),
+                partial: Mat::zeros(k, k),
+                sum_dg: vec![0.0; k],
+            }
+        })
+        .collect();
     let mut w = w_init.to_owned();
     dec.apply(w.as_mut());
     let mut w_new = Mat::<f64>::zeros(k, k);
-    // projections stored frames × components so that each component is contiguous
-    let mut proj = vec![0.0; n * k];
     let mut mean_dg = vec![0.0; k];
     let inv_n = 1.0 / n as f64;
     let mut iterations = 0;
     let mut change = f64::INFINITY;
     while iterations < settings.max_iter {
         iterations += 1;
-        // proj = zᵀ Wᵀ, then g in place and the mean of g′ per component
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut proj, n, k),
-            Accum::Replace,
-            zt.as_ref(),
-            w.transpose(),
-            1.0,
-            par,
-        );
-        proj.chunks_mut(n)
-            .zip(mean_dg.iter_mut())
-            .for_each(|(col, m)| *m = contrast.apply(col) * inv_n);
-        // W⁺ = g(Wz) zᵀ / n − diag(E g′) W
-        matmul(
-            w_new.as_mut(),
-            Accum::Replace,
-            MatRef::from_column_major_slice(&proj, n, k).transpose(),
-            zt.as_ref(),
-            inv_n,
-            par,
-        );
+        let wr = w.as_ref();
+        blocks
+            .par_iter_mut()
+            .with_max_len(1)
+            .for_each(|b| b.step(wr, contrast));
+        // W⁺ = g(Wz) zᵀ / n − diag(E g′) W, block sums in a fixed order
+        for (r, m) in mean_dg.iter_mut().enumerate() {
+            *m = blocks.iter().map(|b| b.sum_dg[r]).sum::<f64>() * inv_n;
+        }
         for c in 0..k {
             for r in 0..k {
-                w_new[(r, c)] -= mean_dg[r] * w[(r, c)];
+                let acc: f64 = blocks.iter().map(|b| b.partial[(r, c)]).sum();
+                w_new[(r, c)] = acc * inv_n - mean_dg[r] * w[(r, c)];
             }
         }
         dec.apply(w_new.as_mut());

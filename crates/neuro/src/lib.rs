@@ -2,8 +2,9 @@
 //! steps 4–6: Nakamura, Yamane et al., "Macroscopic modeling and identification of the human
 //! neuromuscular network").
 //!
-//! - [`whiten`]: centring and PCA whitening (eigendecomposition of the smaller Gram matrix or
-//!   thin SVD), with dimension reduction and rank checks.
+//! - [`whiten`]: centring and PCA whitening (eigendecomposition of the smaller Gram matrix —
+//!   only its leading eigenpairs when few components are kept — or thin SVD), with dimension
+//!   reduction and rank checks.
 //! - [`fast_ica`]: FastICA, symmetric or deflation, logcosh/exp/cube contrasts, matching
 //!   scikit-learn's `FastICA` on the same input and initial matrix; [`amuse`] and [`sobi`]:
 //!   second-order methods for smooth, temporally correlated signals.
@@ -47,6 +48,7 @@ pub use faer;
 
 pub mod analysis;
 mod connectivity;
+mod elementwise;
 mod error;
 mod fastica;
 mod linalg;

@@ -15,6 +15,8 @@ use faer::{Accum, Mat, MatMut, MatRef, get_global_parallelism};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+
+use crate::elementwise;
 use serde::{Deserialize, Serialize};
 
 use crate::connectivity::Connectivity;
@@ -35,12 +37,13 @@ pub enum Activation {
 }
 
 impl Activation {
+    /// `u ← σ(u)` element-wise (vectorised kernels, see `crate::elementwise`).
     #[inline]
-    fn apply(self, u: f64) -> f64 {
+    fn apply_in_place(self, u: &mut [f64]) {
         match self {
-            Activation::Linear => u,
-            Activation::Tanh => u.tanh(),
-            Activation::Sigmoid => 1.0 / (1.0 + (-u).exp()),
+            Activation::Linear => {}
+            Activation::Tanh => elementwise::tanh_in_place(u),
+            Activation::Sigmoid => elementwise::sigmoid_in_place(u),
         }
     }
 
@@ -421,7 +424,8 @@ fn forward_hidden(net: &MaskedNetwork, params: &[f64], set: &TrainingSet, data: 
         .par_chunks_mut(t)
         .zip(b1.par_iter())
         .for_each(|(col, &b)| {
-            col.iter_mut().for_each(|v| *v = act.apply(*v + b));
+            col.iter_mut().for_each(|v| *v += b);
+            act.apply_in_place(col);
         });
 }
 
@@ -438,7 +442,7 @@ fn wire_output(net: &MaskedNetwork, params: &[f64], hidden: &[f64], j: usize, ou
         out.iter_mut().zip(h).for_each(|(y, &hv)| *y += w * hv);
     }
     let act = net.output_activation;
-    out.iter_mut().for_each(|y| *y = act.apply(*y));
+    act.apply_in_place(out);
 }
 
 /// Forward pass into `data.hidden` and `data.output`.
