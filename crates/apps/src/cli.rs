@@ -202,7 +202,14 @@ pub fn main() -> ExitCode {
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("sinew: error: {e}");
+            // one line: multi-line messages (TOML's source snippets) are joined
+            let text = e.to_string();
+            let line: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.trim_matches(['|', '^', ' ']).is_empty())
+                .collect();
+            eprintln!("sinew: error: {}", line.join(" "));
             ExitCode::FAILURE
         }
     }

@@ -104,6 +104,23 @@ pub fn so(inputs: &SoInputs, quiet: bool) -> Result<StaticOptimization> {
                 other.join(", ")
             )));
         }
+        // name the file for a reference the model lacks (the solver only knows the actuator)
+        for a in &found {
+            let unknown = match (&a.coordinate, &a.body) {
+                (Some(c), _) if model.coordinate_index(c).is_none() => Some(("coordinate", c)),
+                (_, Some(b)) if model.body_index(b).is_none() => Some(("body", b)),
+                _ => None,
+            };
+            if let Some((kind, name)) = unknown {
+                return Err(AppError::Usage(format!(
+                    "{}: {} `{}`: unknown {kind} `{name}` (not in model `{}`)",
+                    file.display(),
+                    a.class,
+                    a.name,
+                    model.description().name
+                )));
+            }
+        }
         actuators.extend(found);
     }
     let loads = crate::loads::LoadSource::new(&model, inputs.external_loads.as_deref())?;

@@ -114,13 +114,21 @@ pub fn analyse(
         GroupsArg::Model => GroupSource::ObjectGroups,
         GroupsArg::Strands => GroupSource::Named(strand_groups(model)),
         GroupsArg::None => GroupSource::None,
-        GroupsArg::File(f) => GroupSource::Named(
-            read_toml::<GroupsFile>(f)?
-                .group
-                .into_iter()
-                .map(|g| (g.name, g.members))
-                .collect(),
-        ),
+        GroupsArg::File(f) => {
+            let groups = read_toml::<GroupsFile>(f)?.group;
+            // name the file for a member the model lacks (the analysis only knows the group)
+            for g in &groups {
+                if let Some(m) = g.members.iter().find(|m| model.muscle_index(m).is_none()) {
+                    return Err(AppError::Usage(format!(
+                        "{}: group `{}`: unknown muscle `{m}` (not in model `{}`)",
+                        f.display(),
+                        g.name,
+                        model.description().name
+                    )));
+                }
+            }
+            GroupSource::Named(groups.into_iter().map(|g| (g.name, g.members)).collect())
+        }
     };
     let loads = crate::loads::LoadSource::new(model, inputs.external_loads.as_deref())?;
     if let (None, Some((l0, l1)), [m0, .., m1]) =

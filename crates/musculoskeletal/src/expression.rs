@@ -101,6 +101,7 @@ impl Expression {
             s: text.as_bytes(),
             i: 0,
             text,
+            depth: 0,
         };
         let root = p.expr()?;
         p.ws();
@@ -186,10 +187,19 @@ fn eval(n: &Node, q: f64, qd: f64) -> f64 {
     }
 }
 
+/// Deepest nesting of operations accepted (far beyond any model's formula): bounds the
+/// recursion of the parser, of [`Expression::eval`] and of dropping the tree, so no input
+/// overflows the stack. Every operator in a chain (`q+q+…`) counts as a level, as it does in
+/// the tree.
+const MAX_DEPTH: usize = 512;
+
 struct Parser<'a> {
     s: &'a [u8],
     i: usize,
     text: &'a str,
+    /// Depth of the tree at the current position (parentheses, unary operators, powers,
+    /// function calls and each operator of a chain), at most [`MAX_DEPTH`].
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -212,29 +222,51 @@ impl Parser<'_> {
         self.s.get(self.i).copied()
     }
 
+    /// One level deeper, or an error beyond [`MAX_DEPTH`].
+    fn deeper(&mut self) -> Result<()> {
+        if self.depth >= MAX_DEPTH {
+            return Err(self.error(&format!("nested more than {MAX_DEPTH} levels deep")));
+        }
+        self.depth += 1;
+        Ok(())
+    }
+
     fn expr(&mut self) -> Result<Node> {
+        let base = self.depth;
         let mut lhs = self.term()?;
         while let Some(c @ (b'+' | b'-')) = self.peek() {
+            self.deeper()?;
             self.i += 1;
             let rhs = self.term()?;
             let op = if c == b'+' { Op::Add } else { Op::Sub };
             lhs = Node::Binary(op, Box::new(lhs), Box::new(rhs));
         }
+        self.depth = base;
         Ok(lhs)
     }
 
     fn term(&mut self) -> Result<Node> {
+        let base = self.depth;
         let mut lhs = self.unary()?;
         while let Some(c @ (b'*' | b'/')) = self.peek() {
+            self.deeper()?;
             self.i += 1;
             let rhs = self.unary()?;
             let op = if c == b'*' { Op::Mul } else { Op::Div };
             lhs = Node::Binary(op, Box::new(lhs), Box::new(rhs));
         }
+        self.depth = base;
         Ok(lhs)
     }
 
     fn unary(&mut self) -> Result<Node> {
+        self.deeper()?;
+        let node = self.unary_inner()?;
+        self.depth -= 1;
+        Ok(node)
+    }
+
+    fn unary_inner(&mut self) -> Result<Node> {
         match self.peek() {
             Some(b'-') => {
                 self.i += 1;

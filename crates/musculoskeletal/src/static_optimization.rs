@@ -384,6 +384,11 @@ pub fn static_optimization(
         )
         .collect();
 
+    // the error of a bad frame names the motion file it came from
+    let tool = match motion.source() {
+        Some(p) => format!("{}: static optimisation", p.display()),
+        None => "static optimisation".to_string(),
+    };
     let mut skipped = Vec::new();
     let (mut times, mut act, mut force) = (Vec::new(), Vec::new(), Vec::new());
     let mut max_torque_error = 0.0_f64;
@@ -395,16 +400,11 @@ pub fn static_optimization(
                 force.extend(f);
                 max_torque_error = max_torque_error.max(e);
             }
-            Err(s) => options
-                .on_bad_frame
-                .apply("static optimisation", s, &mut skipped)?,
+            Err(s) => options.on_bad_frame.apply(&tool, s, &mut skipped)?,
         }
     }
     if times.is_empty() {
-        return Err(crate::tools::nothing_solved(
-            "static optimisation",
-            &skipped,
-        ));
+        return Err(crate::tools::nothing_solved(&tool, &skipped));
     }
     let labels: Vec<String> = muscles
         .iter()

@@ -675,7 +675,13 @@ pub fn tension_analysis(
                 con.extend(s.contact);
                 mea.extend(s.measured);
             }
-            Err(s) => options.on_bad_frame.apply("tension", s, &mut skipped)?,
+            Err(s) => {
+                let tool = motion.source().map_or_else(
+                    || "tension".to_string(),
+                    |p| format!("{}: tension", p.display()),
+                );
+                options.on_bad_frame.apply(&tool, s, &mut skipped)?
+            }
         }
     }
     if out_t.is_empty() {

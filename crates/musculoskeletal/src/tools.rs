@@ -105,8 +105,20 @@ impl CoordinateMap {
     /// their couplers, whatever the file says.
     ///
     /// # Errors
-    /// [`MusculoskeletalError::InvalidInput`] when no column matches any coordinate.
+    /// [`MusculoskeletalError::InvalidInput`] when the motion has no rows or no column matches
+    /// any coordinate.
     pub fn new(model: &Model, motion: &Storage) -> Result<CoordinateMap> {
+        let file = || {
+            motion
+                .source()
+                .map_or_else(|| motion.name().to_string(), |p| p.display().to_string())
+        };
+        if motion.nrow() == 0 {
+            return Err(MusculoskeletalError::InvalidInput {
+                what: file(),
+                message: "the motion has no rows (nothing after the column labels)".into(),
+            });
+        }
         let mut columns = Vec::new();
         let mut missing = Vec::new();
         for (k, c) in model.coordinates().iter().enumerate() {
@@ -126,9 +138,7 @@ impl CoordinateMap {
             .collect();
         if used.is_empty() {
             return Err(MusculoskeletalError::InvalidInput {
-                what: motion
-                    .source()
-                    .map_or_else(|| motion.name().to_string(), |p| p.display().to_string()),
+                what: file(),
                 message: format!(
                     "no column matches a coordinate of model `{}`",
                     model.description().name

@@ -36,6 +36,22 @@ pub enum ReportError {
         /// The OS error.
         message: String,
     },
+    /// A table value is NaN or infinite (it would reach an output file).
+    #[error(
+        "table column `{column}` at {first_column} = {first_value} (row {row}): {value} is not finite"
+    )]
+    NonFinite {
+        /// The column.
+        column: String,
+        /// The name of the first column (time or the sweep variable).
+        first_column: String,
+        /// That row's value in the first column.
+        first_value: f64,
+        /// Row index.
+        row: usize,
+        /// The value.
+        value: f64,
+    },
     /// A table row has the wrong number of values.
     #[error("table row {row} has {got} values, expected {expected} (one per column)")]
     RowLength {
@@ -48,7 +64,8 @@ pub enum ReportError {
     },
 }
 
-/// Writes `contents` to `path`, creating parent directories.
+/// Writes `contents` to `path` atomically (a temporary file in the same directory, renamed
+/// over `path` when complete), creating parent directories.
 ///
 /// # Errors
 /// [`ReportError::Io`] naming the file.
@@ -57,10 +74,28 @@ pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), ReportE
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(io)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    // a temporary name beside the target, renamed when complete: readers never see a
+    // partial file, and a failed write leaves neither name behind
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        use std::io::Write as _;
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(contents.as_ref())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::write(path, contents).map_err(io)
+    result.map_err(io)
 }
 
 /// A numeric table: named columns, rows of values.
@@ -73,10 +108,11 @@ pub struct Table {
 }
 
 impl Table {
-    /// A table, checked for row lengths.
+    /// A table, checked for row lengths and finite values (no NaN reaches an output file).
     ///
     /// # Errors
-    /// [`ReportError::RowLength`] for a row of the wrong length.
+    /// [`ReportError::RowLength`] for a row of the wrong length; [`ReportError::NonFinite`]
+    /// naming the column and the row's first value (its time) for a NaN or infinity.
     pub fn new(columns: Vec<String>, rows: Vec<Vec<f64>>) -> Result<Self, ReportError> {
         for (i, r) in rows.iter().enumerate() {
             if r.len() != columns.len() {
@@ -84,6 +120,15 @@ impl Table {
                     row: i,
                     got: r.len(),
                     expected: columns.len(),
+                });
+            }
+            if let Some(j) = r.iter().position(|v| !v.is_finite()) {
+                return Err(ReportError::NonFinite {
+                    column: columns[j].clone(),
+                    first_column: columns[0].clone(),
+                    first_value: r[0],
+                    row: i,
+                    value: r[j],
                 });
             }
         }
@@ -97,7 +142,7 @@ impl Table {
     }
 
     /// Comma-separated values with a header line; numbers in Rust's shortest round-trip
-    /// form (`NaN`/`inf` written as such).
+    /// form ([`Table::new`] refuses NaN and infinities).
     pub fn to_csv(&self) -> String {
         let mut s = self.columns.join(",");
         s.push('\n');
