@@ -78,8 +78,22 @@ pub enum AlmostSolvedPolicy {
     Reject,
 }
 
+/// Which solver handles a QP with a diagonal Hessian and bounds (static optimisation with
+/// p = 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum QpMethod {
+    /// The dense dual active-set method of [`active_set`](crate::active_set): exact to
+    /// rounding, a few µs at gait size. Falls back to clarabel for a problem it cannot solve
+    /// (a zero weight, a DOF no actuator reaches, infeasible constraints). Default.
+    #[default]
+    ActiveSet,
+    /// clarabel's interior point, with the tolerances of [`SolverSettings`].
+    Clarabel,
+}
+
 /// Solver settings passed to clarabel (plain fields; [`Default`] gives clarabel's defaults
-/// except `verbose = false`, one thread and the built-in QDLDL factorisation).
+/// except `verbose = false`, one thread and the built-in QDLDL factorisation), plus the
+/// choice of [`QpMethod`] for static optimisation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverSettings {
     /// Maximum interior-point iterations. Default: 200.
@@ -107,6 +121,11 @@ pub struct SolverSettings {
     pub refinement_reltol: f64,
     /// Absolute stopping tolerance of iterative refinement. Default: 1e-12 (clarabel's).
     pub refinement_abstol: f64,
+    /// Solver of static optimisation with p = 2 (the only problem of this crate with a
+    /// diagonal Hessian and no inequality rows). The tolerances above apply to clarabel only;
+    /// the active-set solution is exact to rounding. Default: [`QpMethod::ActiveSet`].
+    #[serde(default)]
+    pub qp_method: QpMethod,
 }
 
 impl Default for SolverSettings {
@@ -123,6 +142,7 @@ impl Default for SolverSettings {
             refinement_max_iter: 10,
             refinement_reltol: 1e-13,
             refinement_abstol: 1e-12,
+            qp_method: QpMethod::ActiveSet,
         }
     }
 }
@@ -312,6 +332,10 @@ pub struct ProblemBuilder {
     perm2: Vec<usize>,
     count: Vec<usize>,
     problem: ConicProblem,
+    /// Buffers of the active-set path of static optimisation, kept here so that every caller
+    /// that reuses a builder across frames (e.g. [`solve_batch`](crate::solve_batch)) reuses
+    /// them too.
+    pub(crate) dense_qp: crate::static_opt::DenseQpScratch,
 }
 
 fn empty_csc(m: usize, n: usize) -> CscMatrix<f64> {
@@ -344,6 +368,7 @@ impl ProblemBuilder {
                 cones: Vec::new(),
                 constant: 0.0,
             },
+            dense_qp: crate::static_opt::DenseQpScratch::default(),
         }
     }
 

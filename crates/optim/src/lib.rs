@@ -1,5 +1,8 @@
 //! LP/QP on [clarabel](https://crates.io/crates/clarabel) for muscle-force estimation.
 //!
+//! * [`active_set`]: a dense dual active-set solver for `min Σ w x²` subject to `Bx = b` and
+//!   bounds — the default for static optimisation with p = 2 (exact to rounding, a few µs at
+//!   gait size), falling back to clarabel when degenerate or infeasible ([`QpMethod`]).
 //! * [`conic`]: a thin typed layer over clarabel — a sparse problem builder
 //!   ([`ProblemBuilder`], CSC assembly, bounds as cone rows), settings, and checked results
 //!   ([`Solution`] with status, objective, primal/dual, recomputed KKT residuals, iterations);
@@ -18,6 +21,7 @@
 // index loops over several parallel arrays read better than zipped iterators in the kernels
 #![allow(clippy::needless_range_loop)]
 
+pub mod active_set;
 pub mod batch;
 pub mod conic;
 pub mod contact;
@@ -30,8 +34,8 @@ pub mod tension;
 
 pub use batch::solve_batch;
 pub use conic::{
-    AlmostSolvedPolicy, Cone, ConicProblem, Kkt, ProblemBuilder, RowKind, Solution, SolverSettings,
-    Status, kkt_residuals, solve,
+    AlmostSolvedPolicy, Cone, ConicProblem, Kkt, ProblemBuilder, QpMethod, RowKind, Solution,
+    SolverSettings, Status, kkt_residuals, solve,
 };
 pub use contact::{
     ContactFrame, ContactModel, ContactPoint, ContactResult, FrictionModel, center_of_pressure,

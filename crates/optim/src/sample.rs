@@ -21,6 +21,11 @@
 //! wire recipe on DOFs 6.. (moment arms, `F_act = f_max`, `F_pas = 0.02·f_max·u`), plus one
 //! reserve per root DOF 0–5 (optimal force 100, unbounded, weight 1), and τ from
 //! activations `0.3u` plus root torques `20·(2u − 1)`.
+//!
+//! **Eye-size instance** `static_opt_eye_instance(seed)`: 3 DOFs, 6 muscles in antagonist
+//! pairs (pair k pulls DOF k with arms ±(0.010 + 0.003u) m, cross arms 0.003·(2u − 1) m),
+//! `F_act = 50 + 100u` N, `F_pas = 2u` N, τ = 0.4·(2u − 1) N·m per DOF, activations in
+//! [0.01, 1], no reserves — the shape of the eye study's static optimisation.
 
 use crate::matrix::SparseMatrix;
 use crate::static_opt::{Reserve, StaticOptFrame, StaticOptModel};
@@ -167,6 +172,47 @@ pub fn static_opt_instance(
     (model, frame)
 }
 
+/// The eye-size static-optimisation instance of the recipe above.
+pub fn static_opt_eye_instance(seed: u64) -> (StaticOptModel, StaticOptFrame) {
+    let mut rng = SplitMix64(seed);
+    let mut arms = [0.0; 18];
+    for dof in 0..3 {
+        for m in 0..6 {
+            let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+            arms[dof * 6 + m] = if m / 2 == dof {
+                sign * (0.010 + 0.003 * rng.uniform())
+            } else {
+                0.003 * (2.0 * rng.uniform() - 1.0)
+            };
+        }
+    }
+    let mut model = StaticOptModel::new(3, 6);
+    model.min_activation = vec![0.01; 6];
+    let mut colptr = vec![0];
+    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+    for m in 0..6 {
+        for dof in 0..3 {
+            rowval.push(dof);
+            nzval.push(arms[dof * 6 + m]);
+        }
+        colptr.push(rowval.len());
+    }
+    let frame = StaticOptFrame {
+        moment_arms: SparseMatrix {
+            nrows: 3,
+            ncols: 6,
+            colptr,
+            rowval,
+            nzval,
+        },
+        active_force: (0..6).map(|_| 50.0 + 100.0 * rng.uniform()).collect(),
+        passive_force: (0..6).map(|_| 2.0 * rng.uniform()).collect(),
+        generalized_forces: (0..3).map(|_| 0.4 * (2.0 * rng.uniform() - 1.0)).collect(),
+        reserve_arms: None,
+    };
+    (model, frame)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,6 +232,9 @@ mod tests {
         f.validate(&m).unwrap();
         assert!(f.tau[..6].iter().all(|t| t.abs() <= 1.0));
         let (m, f) = static_opt_instance(2, 23, 92);
+        m.validate().unwrap();
+        f.validate(&m).unwrap();
+        let (m, f) = static_opt_eye_instance(3);
         m.validate().unwrap();
         f.validate(&m).unwrap();
     }

@@ -16,11 +16,20 @@
 //! to reproduce it set `F_pas = 0` (the arm26 test does; De Groote's MuscleRedundancySolver
 //! keeps the passive term). `p = 2` is solved as a QP; `p > 1, p ≠ 2` through the epigraph
 //! `t_i ≥ |x_i|^p ⇔ (t_i, 1, x_i) ∈ K_pow(1/p)` with objective `Σ w_i t_i`.
+//!
+//! **Solvers.** For p = 2 the default ([`QpMethod::ActiveSet`]) is the dense dual active-set
+//! method of [`active_set`](crate::active_set) on `min Σ w x² s.t. B x = τ − r F_pas`,
+//! `B = [r diag(F_act), reserve columns · F_opt]`: exact to rounding and ~10× faster than the
+//! interior point at gait size. It hands the frame to clarabel when it cannot solve it (a
+//! zero weight, a DOF that no actuator reaches or redundant rows, infeasible constraints), so
+//! error variants are clarabel's; [`StaticOptResult::method`] says which solver answered.
+//! [`QpMethod::Clarabel`] forces the interior point, and p ≠ 2 always uses it.
 
 use serde::{Deserialize, Serialize};
 
+use crate::active_set::{ActiveSetOutcome, ActiveSetWorkspace, DiagonalQp};
 use crate::batch::solve_batch;
-use crate::conic::{Kkt, ProblemBuilder, RowKind, SolverSettings, Status, solve};
+use crate::conic::{Kkt, ProblemBuilder, QpMethod, RowKind, SolverSettings, Status, solve};
 use crate::error::{
     FrameTag, OptimError, Result, check_finite, check_len, check_nonneg, out_of_range,
 };
@@ -69,7 +78,8 @@ pub struct StaticOptModel {
     /// flat directions of the objective the power-cone argmin is only accurate to about the
     /// square root of the gap.
     pub activation_exponent: f64,
-    /// Weight of each muscle's `|a|^p`, ≥ 0, length `nmuscle`. Default: 1.
+    /// Weight of each muscle's `|a|^p`, ≥ 0, length `nmuscle`. Default: 1. A zero weight
+    /// makes the problem not strictly convex: such frames are solved by clarabel.
     pub weights: Vec<f64>,
     /// Lower activation bound, in [0, ∞), length `nmuscle`. Default: 0.
     pub min_activation: Vec<f64>,
@@ -254,41 +264,52 @@ pub struct StaticOptResult {
     pub multipliers: Vec<f64>,
     /// `max_j |Σ r F + reserves − τ|` (N·m or N).
     pub max_torque_error: f64,
-    /// Solved or AlmostSolved.
+    /// Solved or AlmostSolved (the active-set method only returns Solved).
     pub status: Status,
-    /// Interior-point iterations.
+    /// Interior-point iterations, or active-set (Newton) iterations.
     pub iterations: u32,
-    /// Relative KKT residuals of the conic problem.
+    /// Relative KKT residuals of the conic problem (bounds as rows; for the active-set
+    /// solution recomputed from the data, see [`ActiveSetWorkspace::kkt`]).
     pub kkt: Kkt,
+    /// The solver that produced this result ([`QpMethod::Clarabel`] also when the active-set
+    /// method handed the frame over).
+    #[serde(default)]
+    pub method: QpMethod,
 }
 
-/// Builds the conic problem of one frame into `pb` (variables: `[a, u]`, then for p ≠ 2 the
-/// epigraph variables `t`).
-///
-/// # Errors
-/// As [`StaticOptModel::validate`] and [`StaticOptFrame::validate`].
-pub fn build_static_optimization(
-    pb: &mut ProblemBuilder,
+/// Weight of unknown `i` of `[a, u]`.
+fn weight(model: &StaticOptModel, i: usize) -> f64 {
+    if i < model.nmuscle {
+        model.weights[i]
+    } else {
+        model.reserves[i - model.nmuscle].weight
+    }
+}
+
+/// Bounds of unknown `i` of `[a, u]`.
+fn bounds(model: &StaticOptModel, i: usize) -> (f64, f64) {
+    if i < model.nmuscle {
+        (model.min_activation[i], model.max_activation[i])
+    } else {
+        let r = &model.reserves[i - model.nmuscle];
+        (r.min_control, r.max_control)
+    }
+}
+
+/// Calls `entry(row, column, value)` for every stored entry of the DOF-equality matrix
+/// `B = [r diag(F_act), reserve columns · F_opt]` (`ndof × nactuator`), column by column with
+/// rows increasing (muscles with `F_act = 0` have no entries).
+fn for_each_entry(
     model: &StaticOptModel,
     frame: &StaticOptFrame,
+    mut entry: impl FnMut(usize, usize, f64) -> Result<()>,
 ) -> Result<()> {
-    model.validate()?;
-    frame.validate(model)?;
     let nm = model.nmuscle;
-    let nx = model.nactuator();
-    let p = model.activation_exponent;
-    let quadratic = p == 2.0;
-    pb.reset(if quadratic { nx } else { 2 * nx });
-    // DOF equalities: rhs τ − r F_pas
-    let first = pb.add_rows(RowKind::Equal, frame.generalized_forces.iter().copied())?;
     for m in 0..nm {
-        let (fa, fp) = (frame.active_force[m], frame.passive_force[m]);
-        for (j, r) in frame.moment_arms.column(m) {
-            if fa != 0.0 {
-                pb.add_entry(first + j, m, r * fa)?;
-            }
-            if fp != 0.0 {
-                pb.add_rhs(first + j, -r * fp)?;
+        let fa = frame.active_force[m];
+        if fa != 0.0 {
+            for (j, r) in frame.moment_arms.column(m) {
+                entry(j, m, r * fa)?;
             }
         }
     }
@@ -296,63 +317,41 @@ pub fn build_static_optimization(
         match &frame.reserve_arms {
             Some(arms) => {
                 for (j, a) in arms.column(k) {
-                    pb.add_entry(first + j, nm + k, a * res.optimal_force)?;
+                    entry(j, nm + k, a * res.optimal_force)?;
                 }
             }
-            None => pb.add_entry(first + res.dof, nm + k, res.optimal_force)?,
-        }
-    }
-    // bounds
-    for m in 0..nm {
-        pb.bounds(m, model.min_activation[m], model.max_activation[m])?;
-    }
-    for (k, res) in model.reserves.iter().enumerate() {
-        pb.bounds(nm + k, res.min_control, res.max_control)?;
-    }
-    // objective
-    let weight = |i: usize| {
-        if i < nm {
-            model.weights[i]
-        } else {
-            model.reserves[i - nm].weight
-        }
-    };
-    if quadratic {
-        for i in 0..nx {
-            pb.add_quadratic(i, i, weight(i))?;
-        }
-    } else {
-        // t_i ≥ |x_i|^p  ⇔  t_i^(1/p) · 1^(1 − 1/p) ≥ |x_i|
-        for i in 0..nx {
-            let t = nx + i;
-            pb.add_linear(t, weight(i))?;
-            pb.power_cone(
-                1.0 / p,
-                [(&[(t, 1.0)], 0.0), (&[], 1.0), (&[(i, 1.0)], 0.0)],
-            )?;
+            None => entry(res.dof, nm + k, res.optimal_force)?,
         }
     }
     Ok(())
 }
 
-/// Solves static optimisation for one frame, reusing `pb`'s buffers.
-///
-/// # Errors
-/// Input errors as [`build_static_optimization`]; solver outcomes as [`solve`] — in
-/// particular [`OptimError::Infeasible`] when the muscles and reserves cannot produce τ
-/// within their bounds.
-pub fn static_optimization_with(
-    pb: &mut ProblemBuilder,
+/// Calls `term(row, value)` for each passive-force term `−r F_pas` of the right-hand side
+/// `τ − r F_pas`, in muscle order.
+fn for_each_passive_term(
+    frame: &StaticOptFrame,
+    mut term: impl FnMut(usize, f64) -> Result<()>,
+) -> Result<()> {
+    for (m, &fp) in frame.passive_force.iter().enumerate() {
+        if fp != 0.0 {
+            for (j, r) in frame.moment_arms.column(m) {
+                term(j, -r * fp)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The result of one frame from the unknowns `x = [a, u]` and the DOF multipliers.
+fn frame_result(
     model: &StaticOptModel,
     frame: &StaticOptFrame,
-    settings: &SolverSettings,
-) -> Result<StaticOptResult> {
-    build_static_optimization(pb, model, frame)?;
-    let sol = solve(pb.assemble(), settings)?;
+    x: &[f64],
+    multipliers: &[f64],
+    (status, iterations, kkt, method): (Status, u32, Kkt, QpMethod),
+) -> StaticOptResult {
     let nm = model.nmuscle;
-    let nx = model.nactuator();
     let p = model.activation_exponent;
-    let x = &sol.x[..nx];
     let activations = x[..nm].to_vec();
     let reserve_controls = x[nm..].to_vec();
     let muscle_forces: Vec<f64> = (0..nm)
@@ -371,28 +370,197 @@ pub fn static_optimization_with(
         .iter()
         .zip(&frame.generalized_forces)
         .fold(0.0_f64, |a, (t, g)| a.max((t - g).abs()));
-    let objective = (0..nx)
-        .map(|i| {
-            let w = if i < nm {
-                model.weights[i]
-            } else {
-                model.reserves[i - nm].weight
-            };
-            w * x[i].abs().powf(p)
-        })
+    let objective = x
+        .iter()
+        .enumerate()
+        .map(|(i, xi)| weight(model, i) * xi.abs().powf(p))
         .sum();
-    Ok(StaticOptResult {
+    StaticOptResult {
         activations,
         reserve_controls,
         muscle_forces,
         reserve_forces,
         objective,
-        multipliers: sol.z[..model.ndof].to_vec(),
+        multipliers: multipliers.to_vec(),
         max_torque_error,
-        status: sol.status,
-        iterations: sol.iterations,
-        kkt: sol.kkt,
+        status,
+        iterations,
+        kkt,
+        method,
+    }
+}
+
+/// Buffers of the active-set path (held by [`ProblemBuilder`] so that it is reused with it).
+#[derive(Debug, Clone)]
+pub(crate) struct DenseQpScratch {
+    matrix: SparseMatrix,
+    rhs: Vec<f64>,
+    weights: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    solver: ActiveSetWorkspace,
+}
+
+impl Default for DenseQpScratch {
+    fn default() -> Self {
+        Self {
+            matrix: SparseMatrix {
+                nrows: 0,
+                ncols: 0,
+                colptr: vec![0],
+                rowval: Vec::new(),
+                nzval: Vec::new(),
+            },
+            rhs: Vec::new(),
+            weights: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+            solver: ActiveSetWorkspace::default(),
+        }
+    }
+}
+
+/// p = 2 by the active-set method (inputs already validated); `None` if it hands over.
+fn solve_active_set(
+    s: &mut DenseQpScratch,
+    model: &StaticOptModel,
+    frame: &StaticOptFrame,
+) -> Result<Option<StaticOptResult>> {
+    let nx = model.nactuator();
+    let b = &mut s.matrix;
+    b.nrows = model.ndof;
+    b.ncols = nx;
+    b.colptr.clear();
+    b.colptr.push(0);
+    b.rowval.clear();
+    b.nzval.clear();
+    for_each_entry(model, frame, |j, i, v| {
+        while b.colptr.len() < i + 1 {
+            b.colptr.push(b.rowval.len());
+        }
+        b.rowval.push(j);
+        b.nzval.push(v);
+        Ok(())
+    })?;
+    while b.colptr.len() < nx + 1 {
+        b.colptr.push(b.rowval.len());
+    }
+    s.rhs.clear();
+    s.rhs.extend_from_slice(&frame.generalized_forces);
+    let rhs = &mut s.rhs;
+    for_each_passive_term(frame, |j, v| {
+        rhs[j] += v;
+        Ok(())
+    })?;
+    s.weights.clear();
+    s.lower.clear();
+    s.upper.clear();
+    for i in 0..nx {
+        s.weights.push(weight(model, i));
+        let (l, u) = bounds(model, i);
+        s.lower.push(l);
+        s.upper.push(u);
+    }
+    let qp = DiagonalQp {
+        matrix: &s.matrix,
+        rhs: &s.rhs,
+        weights: &s.weights,
+        lower: &s.lower,
+        upper: &s.upper,
+    };
+    Ok(match s.solver.solve(&qp)? {
+        ActiveSetOutcome::Solved { iterations } => Some(frame_result(
+            model,
+            frame,
+            s.solver.x(),
+            s.solver.multipliers(),
+            (
+                Status::Solved,
+                iterations,
+                s.solver.kkt(),
+                QpMethod::ActiveSet,
+            ),
+        )),
+        ActiveSetOutcome::Unsolved { .. } => None,
     })
+}
+
+/// Builds the conic problem of one frame into `pb` (variables: `[a, u]`, then for p ≠ 2 the
+/// epigraph variables `t`).
+///
+/// # Errors
+/// As [`StaticOptModel::validate`] and [`StaticOptFrame::validate`].
+pub fn build_static_optimization(
+    pb: &mut ProblemBuilder,
+    model: &StaticOptModel,
+    frame: &StaticOptFrame,
+) -> Result<()> {
+    model.validate()?;
+    frame.validate(model)?;
+    let nx = model.nactuator();
+    let p = model.activation_exponent;
+    let quadratic = p == 2.0;
+    pb.reset(if quadratic { nx } else { 2 * nx });
+    // DOF equalities: B x = τ − r F_pas
+    let first = pb.add_rows(RowKind::Equal, frame.generalized_forces.iter().copied())?;
+    for_each_entry(model, frame, |j, i, v| pb.add_entry(first + j, i, v))?;
+    for_each_passive_term(frame, |j, v| pb.add_rhs(first + j, v))?;
+    // bounds
+    for i in 0..nx {
+        let (l, u) = bounds(model, i);
+        pb.bounds(i, l, u)?;
+    }
+    // objective
+    if quadratic {
+        for i in 0..nx {
+            pb.add_quadratic(i, i, weight(model, i))?;
+        }
+    } else {
+        // t_i ≥ |x_i|^p  ⇔  t_i^(1/p) · 1^(1 − 1/p) ≥ |x_i|
+        for i in 0..nx {
+            let t = nx + i;
+            pb.add_linear(t, weight(model, i))?;
+            pb.power_cone(
+                1.0 / p,
+                [(&[(t, 1.0)], 0.0), (&[], 1.0), (&[(i, 1.0)], 0.0)],
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Solves static optimisation for one frame, reusing `pb`'s buffers (those of the active-set
+/// path too). With p = 2 and [`QpMethod::ActiveSet`] (the default) by the active-set method,
+/// falling back to clarabel when it cannot solve the frame; otherwise by clarabel.
+///
+/// # Errors
+/// Input errors as [`build_static_optimization`] (and [`SolverSettings::validate`]); solver
+/// outcomes as [`solve`] — in particular [`OptimError::Infeasible`] when the muscles and
+/// reserves cannot produce τ within their bounds.
+pub fn static_optimization_with(
+    pb: &mut ProblemBuilder,
+    model: &StaticOptModel,
+    frame: &StaticOptFrame,
+    settings: &SolverSettings,
+) -> Result<StaticOptResult> {
+    if model.activation_exponent == 2.0 && settings.qp_method == QpMethod::ActiveSet {
+        settings.validate()?;
+        model.validate()?;
+        frame.validate(model)?;
+        if let Some(r) = solve_active_set(&mut pb.dense_qp, model, frame)? {
+            return Ok(r);
+        }
+    }
+    build_static_optimization(pb, model, frame)?;
+    let sol = solve(pb.assemble(), settings)?;
+    let nx = model.nactuator();
+    Ok(frame_result(
+        model,
+        frame,
+        &sol.x[..nx],
+        &sol.z[..model.ndof],
+        (sol.status, sol.iterations, sol.kkt, QpMethod::Clarabel),
+    ))
 }
 
 /// Solves static optimisation for one frame.

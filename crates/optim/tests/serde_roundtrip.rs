@@ -30,6 +30,11 @@ fn json_roundtrip() {
         friction: 0.5,
     }]));
     roundtrip(&SolverSettings::default());
+    // settings written before `qp_method` existed read as the default (active set)
+    let mut old = serde_json::to_value(SolverSettings::default()).unwrap();
+    old.as_object_mut().unwrap().remove("qp_method");
+    let back: SolverSettings = serde_json::from_value(old).unwrap();
+    assert_eq!(back, SolverSettings::default());
     let e = OptimError::Infeasible {
         frame: optim::FrameTag(Some(2)),
         almost: false,

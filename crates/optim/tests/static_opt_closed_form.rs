@@ -5,7 +5,7 @@
 
 use optim::sample::{SplitMix64, static_opt_instance};
 use optim::{
-    SolverSettings, StaticOptFrame, StaticOptModel, Status, static_optimization,
+    QpMethod, SolverSettings, StaticOptFrame, StaticOptModel, Status, static_optimization,
     static_optimization_batch,
 };
 
@@ -130,12 +130,17 @@ fn equals_weighted_pseudo_inverse_when_no_bound_is_active() {
             closed[..92].iter().all(|a| *a > 1e-3 && *a < 1.0),
             "instance must be interior"
         );
-        // default settings (relative gap 1e-8) and tight ones (1e-11)
+        // the default active-set method; clarabel with default settings (relative gap 1e-8)
+        // and tight ones (1e-11)
+        let clarabel = SolverSettings {
+            qp_method: QpMethod::Clarabel,
+            ..SolverSettings::default()
+        };
         let tight = SolverSettings {
             tol_gap_abs: 1e-11,
             tol_gap_rel: 1e-11,
             tol_feas: 1e-10,
-            ..SolverSettings::default()
+            ..clarabel.clone()
         };
         let max_err = |settings: &SolverSettings| {
             let r = static_optimization(&model, &frame, settings).unwrap();
@@ -153,15 +158,25 @@ fn equals_weighted_pseudo_inverse_when_no_bound_is_active() {
                 r,
             )
         };
-        let (err_default, r) = max_err(&SolverSettings::default());
+        let (err_active, ra) = max_err(&SolverSettings::default());
+        let (err_default, r) = max_err(&clarabel);
         let (err_tight, rt) = max_err(&tight);
         eprintln!(
-            "seed {seed}: max |a − a_pinv| = {err_default:.2e} (default), {err_tight:.2e} (tight); KKT max {:.2e} / {:.2e}; {} / {} iterations",
+            "seed {seed}: max |a − a_pinv| = {err_active:.2e} (active set, {} iterations, KKT max {:.2e}); clarabel {err_default:.2e} (default), {err_tight:.2e} (tight); KKT max {:.2e} / {:.2e}; {} / {} iterations",
+            ra.iterations,
+            ra.kkt.max(),
             r.kkt.max(),
             rt.kkt.max(),
             r.iterations,
             rt.iterations
         );
+        // no bound is active, so the active-set answer is the closed form itself (its first
+        // iterate, the minimum-norm start): both are Cholesky solves of the same 23 × 23
+        // system B W⁻¹ Bᵀ, differing by rounding (measured ≤ 4.2e-16); assert 1e-10
+        assert_eq!(ra.method, QpMethod::ActiveSet);
+        assert_eq!(ra.iterations, 0);
+        assert!(err_active < 1e-10, "seed {seed}: {err_active}");
+        assert!(ra.kkt.max() <= 1e-10, "seed {seed}: {:?}", ra.kkt);
         // Σ w a² is strongly convex (Hessian ≥ 2 min w = 2), so |a − a*|² ≤ gap_abs: the
         // interior-point argmin error scales like the square root of the duality gap, and the
         // inactive bound rows leave a barrier bias of the same order. With the default relative
