@@ -1,11 +1,7 @@
 //! Byte-identical outputs (issue 14): `sinew so` on gait2392 and the eye study, run twice with
 //! the default thread pool and once with `RAYON_NUM_THREADS=1`; every file each run writes is
 //! compared byte for byte.
-//!
-//! The one exception is measured wall-clock time: the eye study reports its ID + SO time per
-//! frame (`summary.json`'s `static_optimization_us_per_frame` and the report row "ID + SO time
-//! per frame"), which no two runs share. Those values are masked before comparing; every
-//! number computed from the inputs is compared as written.
+//! Nothing is masked: measured times are printed by the commands, never written to files.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -56,7 +52,7 @@ fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 }
 
 /// Runs the tool three times (default, default, one thread) and compares all outputs.
-fn assert_deterministic(tag: &str, args: &[&str], mask: fn(&Path, Vec<u8>) -> Vec<u8>) {
+fn assert_deterministic(tag: &str, args: &[&str]) {
     let dir = scratch(tag);
     let runs: Vec<BTreeMap<PathBuf, Vec<u8>>> = [("a", false), ("b", false), ("one", true)]
         .iter()
@@ -64,12 +60,6 @@ fn assert_deterministic(tag: &str, args: &[&str], mask: fn(&Path, Vec<u8>) -> Ve
             let out = dir.join(name);
             run(args, &out, *one);
             files(&out)
-                .into_iter()
-                .map(|(p, b)| {
-                    let b = mask(&p, b);
-                    (p, b)
-                })
-                .collect()
         })
         .collect();
     assert!(!runs[0].is_empty(), "{tag}: no output");
@@ -87,10 +77,6 @@ fn assert_deterministic(tag: &str, args: &[&str], mask: fn(&Path, Vec<u8>) -> Ve
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-fn no_mask(_: &Path, b: Vec<u8>) -> Vec<u8> {
-    b
 }
 
 #[test]
@@ -123,31 +109,10 @@ fn gait2392_static_optimization_is_byte_identical() {
             "--step-interval",
             "5",
         ],
-        no_mask,
     );
-}
-
-/// Replaces the measured time per frame in the eye study's outputs by `#`.
-fn mask_eye_timing(path: &Path, bytes: Vec<u8>) -> Vec<u8> {
-    let name = path.file_name().unwrap().to_string_lossy();
-    let key = match name.as_ref() {
-        "summary.json" => "\"static_optimization_us_per_frame\": ",
-        "section.html" | "eye.html" => "<td>ID + SO time per frame</td><td>",
-        _ => return bytes,
-    };
-    let text = String::from_utf8(bytes).unwrap();
-    let Some(i) = text.find(key) else {
-        return text.into_bytes();
-    };
-    let start = i + key.len();
-    let end = start
-        + text[start..]
-            .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
-            .unwrap_or(text.len() - start);
-    format!("{}#{}", &text[..start], &text[end..]).into_bytes()
 }
 
 #[test]
 fn eye_study_is_byte_identical() {
-    assert_deterministic("eye", &["eye"], mask_eye_timing);
+    assert_deterministic("eye", &["eye"]);
 }

@@ -255,11 +255,16 @@ pub struct EyeSummary {
     pub max_torque_residual: f64,
     /// Largest forward-check error (deg).
     pub forward_max_error_deg: f64,
-    /// Mean wall time of one frame's inverse dynamics and static optimisation (µs).
+    /// Mean wall time of one frame's inverse dynamics and static optimisation (µs). Measured
+    /// time is printed, never written: it is not serialised, so output files are
+    /// byte-identical between runs.
+    #[serde(skip)]
     pub static_optimization_us_per_frame: f64,
-    /// Wall time of the whole study (s), outputs included.
+    /// Wall time of the whole study (s), outputs included (not serialised).
+    #[serde(skip)]
     pub total_seconds: f64,
-    /// Wall time per stage (name, s).
+    /// Wall time per stage (name, s) (not serialised).
+    #[serde(skip)]
     pub stage_seconds: Vec<(String, f64)>,
 }
 

@@ -628,11 +628,6 @@ fn build_section(
             format!("{:.1e} N·m", s.max_torque_residual),
             "0".into(),
         ],
-        vec![
-            "ID + SO time per frame".into(),
-            format!("{:.1} µs", s.static_optimization_us_per_frame),
-            "< 20 µs".into(),
-        ],
     ];
     if let Some(t) = s.half_angle_tilt_deg {
         rows.push(vec![
@@ -788,11 +783,11 @@ fn build_section(
         "muscle_paths.svg",
         "Muscle paths over the globe at four gazes (orthographic views)",
     );
-    sec.paragraph(&format!(
-        "Stage times (s): {}. Modelling choices: insertions as modelled (MR, SR, IR lie 0.9–1.0 mm outside the sphere; the wire leaves them \
-         along the tangent), tissue damping off as in UPAT's saccade runs, passive fibre force included (OpenSim's static optimisation drops it: dashed).",
-        s.stage_seconds.iter().map(|(n, t)| format!("{n} {t:.3}")).collect::<Vec<_>>().join(", ")
-    ));
+    sec.paragraph(
+        "Modelling choices: insertions as modelled (MR, SR, IR lie 0.9–1.0 mm outside the sphere; the wire leaves them \
+         along the tangent), tissue damping off as in UPAT's saccade runs, passive fibre force included (OpenSim's static optimisation drops it: dashed). \
+         Timings are printed by the command, not written here (outputs are byte-identical between runs); see docs/benchmarks.md.",
+    );
     sec
 }
 
