@@ -52,6 +52,18 @@ pub enum ReportError {
         /// The value.
         value: f64,
     },
+    /// A CSV file about to be written has a NaN or infinite field.
+    #[error("`{path}` line {line}, column `{column}`: `{field}` is not finite (nothing written)")]
+    NonFiniteField {
+        /// The file.
+        path: PathBuf,
+        /// Line (1-based).
+        line: usize,
+        /// The column's header name.
+        column: String,
+        /// The field text.
+        field: String,
+    },
     /// A table row has the wrong number of values.
     #[error("table row {row} has {got} values, expected {expected} (one per column)")]
     RowLength {
@@ -67,9 +79,19 @@ pub enum ReportError {
 /// Writes `contents` to `path` atomically (a temporary file in the same directory, renamed
 /// over `path` when complete), creating parent directories.
 ///
+/// A `.csv` file is refused if a field is NaN or infinite, so no hand-formatted table can
+/// carry one into an output.
+///
 /// # Errors
-/// [`ReportError::Io`] naming the file.
+/// [`ReportError::Io`] naming the file; [`ReportError::NonFiniteField`] naming the file, line
+/// and column.
 pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), ReportError> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        check_csv_finite(path, contents.as_ref())?;
+    }
     let io = |e: std::io::Error| ReportError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -96,6 +118,32 @@ pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), ReportE
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(io)
+}
+
+/// Refuses a CSV text whose fields include `NaN` or an infinity (as Rust formats them).
+fn check_csv_finite(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .map(|h| h.split(',').collect())
+        .unwrap_or_default();
+    for (i, line) in lines.enumerate() {
+        for (j, field) in line.split(',').enumerate() {
+            let f = field.trim().trim_start_matches(['+', '-']);
+            if f.eq_ignore_ascii_case("nan") || f.eq_ignore_ascii_case("inf") {
+                return Err(ReportError::NonFiniteField {
+                    path: path.to_path_buf(),
+                    line: i + 2,
+                    column: header
+                        .get(j)
+                        .map_or_else(|| format!("#{}", j + 1), |h| (*h).to_string()),
+                    field: field.to_string(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A numeric table: named columns, rows of values.
@@ -792,4 +840,26 @@ pub fn html_page(title: &str, sections: &[HtmlSection]) -> String {
     }
     s.push_str("</body></html>\n");
     s
+}
+
+#[cfg(test)]
+mod csv_guard_tests {
+    #[test]
+    fn csv_with_a_nan_field_is_refused_and_not_written() {
+        let dir = std::env::temp_dir().join(format!("sinew-csv-nan-{}", std::process::id()));
+        let path = dir.join("t.csv");
+        let e = super::write_file(&path, "t,x\n0,1.5\n0.1,NaN\n").unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("line 3") && msg.contains("`x`") && msg.contains("t.csv"),
+            "{msg}"
+        );
+        assert!(!path.exists());
+        let e = super::write_file(&path, "t,x\n0,-inf\n").unwrap_err();
+        assert!(e.to_string().contains("line 2"), "{e}");
+        // words that merely contain "inf" or "nan" are fields like any other
+        super::write_file(&path, "name,info\ninfo,-0.5e-3\nnano,1\n").unwrap();
+        assert!(path.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
