@@ -7,13 +7,13 @@ set -u
 cd "$(dirname "$0")"
 secs=${1:-600}
 shift || true
-targets=${*:-expression storage trc setup_xml osim4 osim3 manipulator_toml eye_json innervation_csv}
+targets=${*:-expression storage trc setup_xml osim4 osim3 manipulator_toml eye_json innervation_csv skeleton_json contact_toml}
 WORK=${WORK:-/tmp/sinew-fuzz}
 bin=${CARGO_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/release
 for t in $targets; do
   case $t in
     osim4|osim3|setup_xml) len=16384 ;;
-    eye_json) len=16384 ;;
+    eye_json|skeleton_json) len=16384 ;;
     *) len=8192 ;;
   esac
   mkdir -p "$WORK/$t" "$WORK/artifacts/$t"
