@@ -12,7 +12,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROUNDS="${ROUNDS:-3}"
 PY="${PY:-/work/venvs/eye/bin/python}"
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-target}"
+# absolute: criterion writes under $CARGO_TARGET_DIR from the package directory
+export CARGO_TARGET_DIR="$(realpath -m "${CARGO_TARGET_DIR:-target}")"
 out="$(mktemp -d)"
 cargo bench -p apps --bench eye --no-run
 for r in $(seq 1 "$ROUNDS"); do
