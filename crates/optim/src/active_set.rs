@@ -203,7 +203,7 @@ impl ActiveSetWorkspace {
             return Ok(unsolved(Unsolved::RankDeficient, 0));
         }
         self.y.copy_from_slice(qp.rhs);
-        cholesky_solve(&self.factor, m, &mut self.y);
+        crate::dense::cholesky_solve(&self.factor, m, &mut self.y);
         let mut value = evaluate(qp, &self.y, &mut self.c, &mut self.x, &mut self.free);
         let limit = 100 + n as u32;
         let mut iterations = 0u32;
@@ -234,7 +234,7 @@ impl ActiveSetWorkspace {
                 regularised = true;
             }
             self.step.copy_from_slice(&self.grad);
-            cholesky_solve(&self.factor, m, &mut self.step);
+            crate::dense::cholesky_solve(&self.factor, m, &mut self.step);
             let slope: f64 = self.grad.iter().zip(&self.step).map(|(g, d)| g * d).sum();
             let mut t = 1.0;
             let mut accepted = false;
@@ -528,46 +528,10 @@ fn form(qp: &DiagonalQp<'_>, free: &[bool], empty_row: &[bool], out: &mut [f64])
     }
 }
 
-/// In-place Cholesky `A = L Lᵀ` of the lower triangle of `a` (m × m row-major); `false` if a
-/// pivot is ≤ `PIVOT · reference[jj]` or not finite (singular to working accuracy).
+/// In-place Cholesky `A = L Lᵀ` of `a` (m × m row-major); `false` if a pivot is
+/// ≤ `PIVOT · reference[jj]` or not finite (singular to working accuracy).
 fn cholesky(a: &mut [f64], reference: &[f64], m: usize) -> bool {
-    for j in 0..m {
-        let mut d = a[j * m + j];
-        for k in 0..j {
-            d -= a[j * m + k] * a[j * m + k];
-        }
-        if !(d.is_finite() && d > PIVOT * reference[j * m + j]) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * m + j] = d;
-        for i in j + 1..m {
-            let mut s = a[i * m + j];
-            for k in 0..j {
-                s -= a[i * m + k] * a[j * m + k];
-            }
-            a[i * m + j] = s / d;
-        }
-    }
-    true
-}
-
-/// Solves `L Lᵀ z = r` in place (`r` becomes z).
-fn cholesky_solve(l: &[f64], m: usize, r: &mut [f64]) {
-    for i in 0..m {
-        let mut s = r[i];
-        for k in 0..i {
-            s -= l[i * m + k] * r[k];
-        }
-        r[i] = s / l[i * m + i];
-    }
-    for i in (0..m).rev() {
-        let mut s = r[i];
-        for k in i + 1..m {
-            s -= l[k * m + i] * r[k];
-        }
-        r[i] = s / l[i * m + i];
-    }
+    crate::dense::cholesky_in_place(a, m, |j| PIVOT * reference[j * m + j])
 }
 
 #[cfg(test)]

@@ -25,6 +25,7 @@ pub mod active_set;
 pub mod batch;
 pub mod conic;
 pub mod contact;
+pub mod dense;
 pub mod error;
 pub mod matrix;
 pub mod sample;

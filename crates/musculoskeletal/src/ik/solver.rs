@@ -952,38 +952,10 @@ impl IkProblem {
 /// In-place Cholesky solve of the SPD system `a x = b` (row-major n × n); `b` becomes x.
 /// Returns false when `a` is not numerically positive definite.
 fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut s = a[j * n + j];
-        for k in 0..j {
-            s -= a[j * n + k] * a[j * n + k];
-        }
-        if s <= 0.0 || !s.is_finite() {
-            return false;
-        }
-        let l = s.sqrt();
-        a[j * n + j] = l;
-        for i in j + 1..n {
-            let mut t = a[i * n + j];
-            for k in 0..j {
-                t -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = t / l;
-        }
+    if !optim::dense::cholesky_in_place(a, n, |_| 0.0) {
+        return false;
     }
-    for i in 0..n {
-        let mut t = b[i];
-        for k in 0..i {
-            t -= a[i * n + k] * b[k];
-        }
-        b[i] = t / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut t = b[i];
-        for k in i + 1..n {
-            t -= a[k * n + i] * b[k];
-        }
-        b[i] = t / a[i * n + i];
-    }
+    optim::dense::cholesky_solve(a, n, b);
     true
 }
 
