@@ -7,7 +7,7 @@ set -u
 cd "$(dirname "$0")"
 secs=${1:-600}
 shift || true
-targets=${*:-expression storage trc setup_xml osim4 osim3 manipulator_toml eye_json innervation_csv skeleton_json contact_toml}
+targets=${*:-expression storage trc setup_xml osim4 osim3 manipulator_toml eye_json innervation_csv skeleton_json contact_toml groups_toml}
 WORK=${WORK:-/tmp/sinew-fuzz}
 bin=${CARGO_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/release
 for t in $targets; do

@@ -336,22 +336,72 @@ fn invalid_xml_tag_name_is_a_clear_error() {
 }
 
 #[test]
-fn path_point_inside_a_wrap_obstacle_is_not_wrapped() {
-    // OpenSim skips a wrap whose segment starts or ends inside the obstacle (the path runs
-    // straight there); Sinew does the same — it is not an input error. What the suite checks
-    // is that such a path gives finite lengths (no NaN from the wrap solver) and a clean run.
+fn path_point_inside_a_wrap_obstacle_warns_or_with_strict_fails() {
+    // TRIlat-P4 moved to the centre of the `TRI` wrap cylinder, both on r_humerus: the point
+    // moves with the obstacle, so no pose brings it out and that wrap never engages. OpenSim
+    // runs such models (walk3d has one), so by default the run goes on with one warning line
+    // naming file, muscle, point and obstacle; `--strict` refuses it with the same names.
     let dir = scratch("wrap");
     let text = read(ARM26);
     let p4 = text.find("<PathPoint name=\"TRIlat-P4\">").unwrap();
     let loc = p4 + text[p4..].find("<location>").unwrap();
     let end = loc + text[loc..].find("</location>").unwrap() + "</location>".len();
-    // the centre of the `TRI` wrap cylinder on r_humerus
     let text = format!(
         "{}<location>0.0028 -0.2919 -0.0069</location>{}",
         &text[..loc],
         &text[end..]
     );
     let model = put(&dir, "inside.osim", &text);
+    let out = dir.join("out");
+    let mot = asset(ARM26_IK);
+    let args = [
+        "analyze",
+        "--model",
+        &model,
+        "--coordinates",
+        &mot,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let names = [
+        "inside.osim",
+        "`TRIlat`",
+        "`TRIlat-P4`",
+        "wrap object `TRI`",
+    ];
+    let (ok, err) = sinew(&args);
+    assert!(ok, "{err}");
+    let warning: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
+    assert_eq!(warning.len(), 1, "{err}");
+    for n in names {
+        assert!(warning[0].contains(n), "`{n}` not in: {}", warning[0]);
+    }
+    let strict = dir.join("strict");
+    let mut args = args.to_vec();
+    let s = strict.to_str().unwrap();
+    args[6] = s;
+    args.insert(0, "--strict");
+    fails(&args, &names, &strict);
+}
+
+#[test]
+fn path_point_entering_a_wrap_obstacle_in_some_poses_is_not_wrapped_there() {
+    // A point on another body than the obstacle is not refused when the model is built: the
+    // bodies move relative to each other, and while an end point is inside OpenSim skips the
+    // wrap (the path runs straight), as Sinew does. TRIlat-P5 (on the ulna) is moved to the
+    // `TRI` cylinder's centre at zero flexion (humerus → ulna offset 0.0061 −0.2904 −0.0123);
+    // the run must give finite, positive lengths at every frame.
+    let dir = scratch("wrap-some");
+    let text = read(ARM26);
+    let p5 = text.find("<PathPoint name=\"TRIlat-P5\">").unwrap();
+    let loc = p5 + text[p5..].find("<location>").unwrap();
+    let end = loc + text[loc..].find("</location>").unwrap() + "</location>".len();
+    let text = format!(
+        "{}<location>-0.0033 -0.0015 0.0054</location>{}",
+        &text[..loc],
+        &text[end..]
+    );
+    let model = put(&dir, "some.osim", &text);
     let out = dir.join("out");
     let mot = asset(ARM26_IK);
     let (ok, err) = sinew(&[
@@ -542,4 +592,21 @@ fn report_writer_is_atomic() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+}
+
+#[test]
+fn an_output_named_like_an_input_is_refused_and_the_input_kept() {
+    // the eye study's model (JSON form) saved as `summary.json` in the output directory: the
+    // run must stop before replacing it, name the file, and leave its bytes unchanged
+    let dir = scratch("eye-overwrite");
+    let text = read("reference/eye/upat_v3_model.json");
+    let model = put(&dir, "summary.json", &text);
+    let (ok, err) = sinew(&["eye", "--model", &model, "--out", dir.to_str().unwrap()]);
+    assert!(!ok, "eye replaced its input");
+    assert_eq!(err.trim().lines().count(), 1, "not one line: {err}");
+    assert!(
+        err.contains("summary.json") && err.contains("refusing to overwrite"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&model).unwrap(), text);
 }

@@ -17,6 +17,10 @@ pub struct Cli {
     /// Do not draw progress bars.
     #[arg(long, global = true)]
     pub quiet: bool,
+    /// Refuse models with path points inside their own wrap obstacles (such wraps never
+    /// engage; by default a warning, as OpenSim runs them).
+    #[arg(long, global = true)]
+    pub strict: bool,
     /// The command.
     #[command(subcommand)]
     pub command: Command,
@@ -231,7 +235,35 @@ pub(crate) fn progress(quiet: bool, label: &str) -> ProgressBar {
     bar
 }
 
+/// `--strict`, for [`import_model`].
+static STRICT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Imports an `.osim` model for a command: path points inside their own wrap obstacles are an
+/// error with `--strict` and otherwise one warning line on stderr naming the file and points.
+pub(crate) fn import_model(path: &Path) -> Result<musculoskeletal::Model> {
+    let model = musculoskeletal::Model::import(path)?;
+    let inside = model.points_inside_wrap_obstacles();
+    if !inside.is_empty() {
+        if STRICT.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(musculoskeletal::MusculoskeletalError::InFile {
+                path: path.to_path_buf(),
+                source: Box::new(model.refuse_points_inside_wraps().unwrap_err()),
+            }
+            .into());
+        }
+        let list: Vec<String> = inside.iter().map(ToString::to_string).collect();
+        eprintln!(
+            "sinew: warning: {}: {} path point(s) inside their own wrap obstacles, so those wraps never engage (as in OpenSim; --strict refuses): {}",
+            path.display(),
+            inside.len(),
+            list.join("; ")
+        );
+    }
+    Ok(model)
+}
+
 fn run(cli: &Cli) -> Result<()> {
+    STRICT.store(cli.strict, std::sync::atomic::Ordering::Relaxed);
     match &cli.command {
         Command::Eye { model, out } => {
             crate::studies::eye(model.clone(), out, cli.quiet).map(|_| ())

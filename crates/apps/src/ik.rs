@@ -11,7 +11,6 @@
 
 use std::path::{Path, PathBuf};
 
-use musculoskeletal::Model;
 use musculoskeletal::ik::{IkOptions, IkProblem, IkSolution, IkTaskSet, InverseKinematicsSetup};
 use musculoskeletal::motion::{MarkerData, Storage};
 
@@ -148,7 +147,7 @@ pub fn ik_setup(setup: &Path, on_bad_frame: BadFrame, quiet: bool) -> Result<()>
 }
 
 fn run(mut job: Job, quiet: bool) -> Result<()> {
-    let model = Model::import(&job.model)?;
+    let model = crate::cli::import_model(&job.model)?;
     let trc = MarkerData::from_file(&job.markers)?;
     let coordinates = job
         .coordinate_file

@@ -2,7 +2,6 @@
 
 use std::path::{Path, PathBuf};
 
-use musculoskeletal::Model;
 use musculoskeletal::motion::{AnalyzeSetup, Storage};
 use musculoskeletal::static_optimization::{
     BadFrame, StaticOptimization, StaticOptimizationOptions, static_optimization,
@@ -92,7 +91,7 @@ impl SoInputs {
 /// Unreadable inputs; unknown bodies or coordinates of actuators; an unsolvable frame with
 /// [`BadFrame::Fail`]; an output path that is one of the inputs.
 pub fn so(inputs: &SoInputs, quiet: bool) -> Result<StaticOptimization> {
-    let model = Model::import(&inputs.model)?;
+    let model = crate::cli::import_model(&inputs.model)?;
     let motion = Storage::from_file(&inputs.coordinates)?;
     let mut actuators = model.description().actuators.clone();
     for file in &inputs.actuators {

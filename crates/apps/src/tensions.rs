@@ -53,6 +53,29 @@ struct GroupEntry {
     members: Vec<String>,
 }
 
+/// Parses a groups file (`[[group]]` tables with `name` and `members`) and checks every member
+/// against `model`, naming `file` and the group on error: (group name, member names).
+///
+/// # Errors
+/// [`AppError::Usage`] for malformed TOML (with its position) or an unknown muscle.
+pub fn parse_groups(file: &Path, text: &str, model: &Model) -> Result<Vec<(String, Vec<String>)>> {
+    let groups = toml::from_str::<GroupsFile>(text)
+        .map_err(|e| AppError::Usage(format!("{}: {e}", file.display())))?
+        .group;
+    // name the file for a member the model lacks (the analysis only knows the group)
+    for g in &groups {
+        if let Some(m) = g.members.iter().find(|m| model.muscle_index(m).is_none()) {
+            return Err(AppError::Usage(format!(
+                "{}: group `{}`: unknown muscle `{m}` (not in model `{}`)",
+                file.display(),
+                g.name,
+                model.description().name
+            )));
+        }
+    }
+    Ok(groups.into_iter().map(|g| (g.name, g.members)).collect())
+}
+
 fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let text = std::fs::read_to_string(path).map_err(|source| AppError::Io {
         path: path.to_path_buf(),
@@ -115,19 +138,11 @@ pub fn analyse(
         GroupsArg::Strands => GroupSource::Named(strand_groups(model)),
         GroupsArg::None => GroupSource::None,
         GroupsArg::File(f) => {
-            let groups = read_toml::<GroupsFile>(f)?.group;
-            // name the file for a member the model lacks (the analysis only knows the group)
-            for g in &groups {
-                if let Some(m) = g.members.iter().find(|m| model.muscle_index(m).is_none()) {
-                    return Err(AppError::Usage(format!(
-                        "{}: group `{}`: unknown muscle `{m}` (not in model `{}`)",
-                        f.display(),
-                        g.name,
-                        model.description().name
-                    )));
-                }
-            }
-            GroupSource::Named(groups.into_iter().map(|g| (g.name, g.members)).collect())
+            let text = std::fs::read_to_string(f).map_err(|source| AppError::Io {
+                path: f.clone(),
+                source,
+            })?;
+            GroupSource::Named(parse_groups(f, &text, model)?)
         }
     };
     let loads = crate::loads::LoadSource::new(model, inputs.external_loads.as_deref())?;
@@ -163,7 +178,7 @@ pub fn analyse(
 /// # Errors
 /// As [`analyse`]; an output path that is one of the inputs.
 pub fn tensions(inputs: &TensionInputs, quiet: bool) -> Result<TensionAnalysis> {
-    let model = Model::import(&inputs.model)?;
+    let model = crate::cli::import_model(&inputs.model)?;
     let motion = Storage::from_file(&inputs.coordinates)?;
     let map = CoordinateMap::new(&model, &motion)?;
     if !map.missing.is_empty() {
@@ -252,6 +267,6 @@ fn write(result: &TensionAnalysis, inputs: &TensionInputs, map: &CoordinateMap) 
     });
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| AppError::Usage(e.to_string()))?;
-    crate::report::write_file(&inputs.out.join("summary.json"), text)?;
+    crate::report::write_file_protecting(&inputs.out.join("summary.json"), text, &read)?;
     Ok(())
 }

@@ -99,6 +99,31 @@ pub enum MusculoskeletalError {
         #[source]
         source: wrapping::WrapError,
     },
+    /// A model file parsed, but building the model from it failed (the file, then the cause).
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The model file.
+        path: PathBuf,
+        /// What is wrong with its content.
+        #[source]
+        source: Box<MusculoskeletalError>,
+    },
+    /// A path point lies inside one of its path's wrap obstacles in every pose (only from
+    /// [`crate::Model::refuse_points_inside_wraps`]: such models load, as in OpenSim).
+    #[error(
+        "muscle `{muscle}`: path point `{point}` lies {:.2} mm inside wrap object `{wrap}` \
+         (it moves with the obstacle, so that wrap never engages)", depth * 1e3
+    )]
+    PointInsideWrapObstacle {
+        /// The muscle.
+        muscle: String,
+        /// The path point.
+        point: String,
+        /// The wrap object.
+        wrap: String,
+        /// How deep inside (m, > 0).
+        depth: f64,
+    },
     /// A motion, loads or setup file is invalid.
     #[error(transparent)]
     Motion(#[from] crate::motion::MotionError),

@@ -11,7 +11,7 @@ pub use error::{MusculoskeletalError, Result};
 pub mod model;
 pub mod paths;
 
-pub use model::Model;
+pub use model::{Model, PointInsideWrap};
 pub use paths::{PathData, WrapMode};
 pub mod dynamics;
 pub mod forward_dynamics;

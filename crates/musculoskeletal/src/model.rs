@@ -87,6 +87,35 @@ pub struct Model {
     /// Per skeleton body: the moving body it is welded to (itself if its joint moves; 0 for
     /// bodies welded to the world).
     pub(crate) mobilized: Vec<usize>,
+    /// [`Model::points_inside_wrap_obstacles`].
+    pub(crate) inside_wraps: Vec<PointInsideWrap>,
+}
+
+/// A path point inside one of its path's wrap obstacles in every pose
+/// ([`Model::points_inside_wrap_obstacles`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PointInsideWrap {
+    /// The muscle.
+    pub muscle: String,
+    /// The path point.
+    pub point: String,
+    /// The wrap object.
+    pub wrap: String,
+    /// How deep inside (m, > 0).
+    pub depth: f64,
+}
+
+impl std::fmt::Display for PointInsideWrap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "muscle `{}`: path point `{}` lies {:.2} mm inside wrap object `{}`",
+            self.muscle,
+            self.point,
+            self.depth * 1e3,
+            self.wrap
+        )
+    }
 }
 
 fn isometry(p: &skeleton::PoseDescription) -> Isometry3<f64> {
@@ -97,10 +126,37 @@ fn isometry(p: &skeleton::PoseDescription) -> Isometry3<f64> {
     )
 }
 
+/// How far a point (obstacle frame) lies inside OpenSim's wrap shape (m; ≤ 0 outside). The
+/// cylinder is OpenSim's finite one; the ellipsoid depth is the scaled-radius excess times the
+/// smallest semi-axis (exact for a sphere, a lower bound otherwise — the sign is what counts).
+fn depth_inside(shape: &ClassicShape, x: &Vector3<f64>) -> f64 {
+    match *shape {
+        ClassicShape::Sphere { radius } => radius - x.norm(),
+        ClassicShape::Cylinder { radius, length } => {
+            (radius - x.xy().norm()).min(0.5 * length - x.z.abs())
+        }
+        ClassicShape::Ellipsoid { semi_axes } => {
+            (1.0 - x.component_div(&semi_axes).norm()) * semi_axes.min()
+        }
+        ClassicShape::Torus {
+            inner_radius,
+            outer_radius,
+        } => inner_radius - Vector3::new(x.xy().norm() - outer_radius, x.z, 0.0).norm(),
+    }
+}
+
 impl Model {
     /// Imports an `.osim` file and builds the model.
+    ///
+    /// # Errors
+    /// The file's own errors (with line and element), or [`MusculoskeletalError::InFile`]
+    /// wrapping what [`Model::new`] rejects.
     pub fn import(path: impl AsRef<Path>) -> Result<Model> {
-        Model::new(osim::import(path)?)
+        let path = path.as_ref();
+        Model::new(osim::import(path)?).map_err(|e| MusculoskeletalError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })
     }
 
     /// Builds the runtime model from an imported description.
@@ -307,7 +363,8 @@ impl Model {
                 last_dof[skeleton.parent(b)]
             };
         }
-        Ok(Model {
+        let mut model = Model {
+            inside_wraps: Vec::new(),
             description,
             skeleton,
             q_index,
@@ -317,7 +374,85 @@ impl Model {
             coordinate_forces,
             last_dof,
             mobilized,
-        })
+        };
+        model.inside_wraps = model.find_points_inside_wraps()?;
+        Ok(model)
+    }
+
+    /// Path points that lie inside one of their path's wrap obstacles in *every* pose: fixed or
+    /// conditional points moving rigidly with the obstacle (same body, or bodies welded
+    /// together). No pose brings them out, so every wrap of that span is skipped (OpenSim's
+    /// behaviour: a wrap with an end point inside does not engage) and the obstacle never
+    /// acts on the muscle — usually a modelling slip (walk3d's `gasmed_r-P1` lies 0.9 mm inside
+    /// `GasMed_at_condyles_r`). Found when the model is built; the model still loads, as in
+    /// OpenSim, and callers decide whether to warn or refuse.
+    pub fn points_inside_wrap_obstacles(&self) -> &[PointInsideWrap] {
+        &self.inside_wraps
+    }
+
+    /// Refuses a model with [points inside their own wrap obstacles](Self::points_inside_wrap_obstacles),
+    /// for callers that treat them as errors.
+    ///
+    /// # Errors
+    /// [`MusculoskeletalError::PointInsideWrapObstacle`] for the first one.
+    pub fn refuse_points_inside_wraps(&self) -> Result<()> {
+        match self.inside_wraps.first() {
+            None => Ok(()),
+            Some(p) => Err(MusculoskeletalError::PointInsideWrapObstacle {
+                muscle: p.muscle.clone(),
+                point: p.point.clone(),
+                wrap: p.wrap.clone(),
+                depth: p.depth,
+            }),
+        }
+    }
+
+    fn find_points_inside_wraps(&self) -> Result<Vec<PointInsideWrap>> {
+        let mut found = Vec::new();
+        if self.muscles.iter().all(|m| m.wraps.is_empty()) {
+            return Ok(found);
+        }
+        let mut sk = skeleton::Data::new(&self.skeleton);
+        skeleton::forward_kinematics(&self.skeleton, &mut sk, &skeleton::neutral(&self.skeleton))?;
+        let pose = |b: usize| -> Result<Isometry3<f64>> {
+            let t = skeleton::body_pose(&self.skeleton, &sk, b)?;
+            Ok(Isometry3::from_parts(
+                Translation3::from(t.translation),
+                UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(
+                    t.rotation,
+                )),
+            ))
+        };
+        for (m, def) in self.muscles.iter().zip(&self.description.muscles) {
+            for &(w, range, _) in &m.wraps {
+                let wrap = &self.wraps[w];
+                if !wrap.active {
+                    continue;
+                }
+                let (lo, hi) = crate::paths::wrap_range(range, m.points.len());
+                let world_from_obstacle = pose(wrap.body)? * wrap.body_from_obstacle;
+                for (p, desc) in m.points[lo..=hi].iter().zip(&def.path.points[lo..=hi]) {
+                    if matches!(p.kind, PointKind::Moving(_))
+                        || self.mobilized[p.body] != self.mobilized[wrap.body]
+                    {
+                        continue;
+                    }
+                    let x = world_from_obstacle
+                        .inverse_transform_point(&(pose(p.body)? * nalgebra::Point3::from(p.local)))
+                        .coords;
+                    let depth = depth_inside(&wrap.classic.0, &x);
+                    if depth > 0.0 {
+                        found.push(PointInsideWrap {
+                            muscle: m.name.clone(),
+                            point: desc.name.clone(),
+                            wrap: wrap.name.clone(),
+                            depth,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(found)
     }
 
     /// The imported description (names, parameters, import report).

@@ -543,7 +543,7 @@ impl Model {
 
 /// OpenSim's 1-based PathWrap `range` (−1 or 0: the path end) as 0-based, inclusive indices
 /// into a path of `npts` points.
-fn wrap_range(range: [i64; 2], npts: usize) -> (usize, usize) {
+pub(crate) fn wrap_range(range: [i64; 2], npts: usize) -> (usize, usize) {
     let last = npts as i64 - 1;
     let lo = if range[0] < 1 {
         0

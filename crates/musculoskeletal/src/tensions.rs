@@ -351,10 +351,17 @@ fn root_coordinates(model: &Model) -> Vec<usize> {
     Vec::new()
 }
 
-/// Resolved groups: (name, wire indices), used names, skipped names.
-type Groups = (Vec<(String, Vec<usize>)>, Vec<String>);
-
-fn resolve_groups(model: &Model, wires: &[usize], source: &GroupSource) -> Result<Groups> {
+/// The equalisation groups of `source` as indices into `wires` (model muscle indices): members
+/// sorted and deduplicated, groups of fewer than two wires skipped, and — for the model's own
+/// ObjectGroups — a group made only of smaller groups skipped too (a group of groups).
+///
+/// # Errors
+/// [`MusculoskeletalError::UnknownReference`] for a named member that is not among `wires`.
+pub fn resolve_groups(
+    model: &Model,
+    wires: &[usize],
+    source: &GroupSource,
+) -> Result<(Vec<(String, Vec<usize>)>, Vec<String>)> {
     let index = |name: &str| {
         wires
             .iter()

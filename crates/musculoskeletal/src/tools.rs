@@ -87,6 +87,40 @@ pub(crate) fn nothing_solved(tool: &str, skipped: &[SkippedFrame]) -> Musculoske
     }
 }
 
+/// One motion coordinate shared among several model coordinates: `target = weight × source`
+/// for each target (e.g. a single-joint lumbar angle spread over a spine model's five
+/// intervertebral joints). Applied to the motion before it is matched to the model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoordinateSpread {
+    /// The motion's coordinate (plain name or `/jointset/…/<name>/value`).
+    pub source: String,
+    /// Model coordinates and their shares of the source angle or length.
+    pub targets: Vec<(String, f64)>,
+}
+
+impl CoordinateSpread {
+    /// The motion with one column added per target of every spread.
+    ///
+    /// # Errors
+    /// [`MusculoskeletalError::InvalidInput`] naming the file when a source coordinate is not
+    /// in the motion; [`MusculoskeletalError::Motion`] for a target that already is.
+    pub fn apply(spreads: &[CoordinateSpread], motion: &Storage) -> Result<Storage> {
+        let mut extra = Vec::new();
+        for s in spreads {
+            let j = motion.coordinate_column(&s.source).ok_or_else(|| {
+                MusculoskeletalError::InvalidInput {
+                    what: motion
+                        .source()
+                        .map_or_else(|| motion.name().to_string(), |p| p.display().to_string()),
+                    message: format!("no column for coordinate `{}` to spread", s.source),
+                }
+            })?;
+            extra.extend(s.targets.iter().map(|(t, w)| (t.clone(), j, *w)));
+        }
+        Ok(motion.with_scaled_columns(&extra)?)
+    }
+}
+
 /// Which motion column feeds each model coordinate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoordinateMap {

@@ -132,3 +132,57 @@ fn non_finite_coordinates_are_rejected_by_name() {
         "{e}"
     );
 }
+
+#[test]
+fn path_point_fixed_inside_its_own_wrap_obstacle() {
+    // TRIlat-P4 moved to the centre of the `TRI` cylinder (radius 16 mm, length 50 mm), both
+    // on r_humerus: found when the model is built, with the radius as depth (the nearer of
+    // side and ends); the model loads (OpenSim runs it, skipping that wrap) and the strict
+    // check refuses it
+    let text = arm26();
+    let clean = Model::new(import_str(&text, Path::new("arm26.osim")).unwrap()).unwrap();
+    assert!(clean.points_inside_wrap_obstacles().is_empty());
+    let p4 = text.find("<PathPoint name=\"TRIlat-P4\">").unwrap();
+    let loc = p4 + text[p4..].find("<location>").unwrap();
+    let end = loc + text[loc..].find("</location>").unwrap() + "</location>".len();
+    let text = format!(
+        "{}<location>0.0028 -0.2919 -0.0069</location>{}",
+        &text[..loc],
+        &text[end..]
+    );
+    let model = Model::new(import_str(&text, Path::new("inside.osim")).unwrap()).unwrap();
+    let inside = model.points_inside_wrap_obstacles();
+    assert_eq!(inside.len(), 1, "{inside:?}");
+    let p = &inside[0];
+    assert_eq!(
+        (p.muscle.as_str(), p.point.as_str(), p.wrap.as_str()),
+        ("TRIlat", "TRIlat-P4", "TRI")
+    );
+    assert!((p.depth - 0.016).abs() < 1e-12, "{}", p.depth);
+    let e = model.refuse_points_inside_wraps().unwrap_err();
+    assert!(
+        matches!(&e, MusculoskeletalError::PointInsideWrapObstacle { point, .. } if point == "TRIlat-P4"),
+        "{e}"
+    );
+}
+
+#[test]
+fn walk3d_gastrocnemius_origin_lies_inside_its_condyle_wrap() {
+    // a real instance in a distributed OpenSim model: gasmed_r-P1 (femur) is 0.9 mm inside the
+    // ellipsoid GasMed_at_condyles_r (femur), so OpenSim never wraps that span either
+    let model = Model::import(format!(
+        "{ROOT}assets/opensim/walk3d/subject_walk_scaled.osim"
+    ))
+    .unwrap();
+    let inside = model.points_inside_wrap_obstacles();
+    let gasmed = inside
+        .iter()
+        .find(|p| p.point == "gasmed_r-P1")
+        .unwrap_or_else(|| panic!("{inside:?}"));
+    assert_eq!(gasmed.wrap, "GasMed_at_condyles_r");
+    assert!(
+        gasmed.depth > 0.0 && gasmed.depth < 2e-3,
+        "{}",
+        gasmed.depth
+    );
+}

@@ -386,3 +386,46 @@ fn header_dialects() {
     assert!(s.in_degrees());
     assert_eq!(s.values(), &[1.0]);
 }
+
+#[test]
+fn a_coordinate_spread_adds_its_weighted_copies() {
+    use musculoskeletal::tools::CoordinateSpread;
+    let walk = Storage::from_file(asset("opensim/walk3d/coordinates.sto")).unwrap();
+    let spread = [CoordinateSpread {
+        source: "lumbar_extension".into(),
+        targets: vec![("L1_L2_FE".into(), 0.2), ("L5_S1_FE".into(), 0.8)],
+    }];
+    let out = CoordinateSpread::apply(&spread, &walk).unwrap();
+    assert_eq!(out.ncol(), walk.ncol() + 2);
+    assert_eq!(out.nrow(), walk.nrow());
+    assert_eq!(out.source(), walk.source());
+    let j = walk.coordinate_column("lumbar_extension").unwrap();
+    let src: Vec<f64> = walk.column(j).collect();
+    let a = out.column_by_label("L1_L2_FE").unwrap();
+    let b = out.column_by_label("L5_S1_FE").unwrap();
+    assert!(src.iter().any(|x| x.abs() > 1e-3), "a moving lumbar angle");
+    for ((s, a), b) in src.iter().zip(&a).zip(&b) {
+        // one multiplication each: exact up to its rounding
+        assert!((a - 0.2 * s).abs() <= 1e-16 && (b - 0.8 * s).abs() <= 1e-16);
+    }
+    // the original columns are untouched
+    for k in 0..walk.ncol() {
+        assert!(walk.column(k).eq(out.column(k)));
+    }
+    // a missing source names the file; a target that is already a column is refused
+    let missing = [CoordinateSpread {
+        source: "no_such".into(),
+        targets: vec![("x".into(), 1.0)],
+    }];
+    let e = CoordinateSpread::apply(&missing, &walk).unwrap_err();
+    assert!(
+        e.to_string().contains("coordinates.sto") && e.to_string().contains("no_such"),
+        "{e}"
+    );
+    let label = walk.labels()[0].clone();
+    let twice = [CoordinateSpread {
+        source: "lumbar_extension".into(),
+        targets: vec![(label, 1.0)],
+    }];
+    assert!(CoordinateSpread::apply(&twice, &walk).is_err());
+}

@@ -466,7 +466,7 @@ pub fn run_full(options: &EyeOptions) -> Result<EyeResults, EyeError> {
     };
     if let Some(dir) = &options.out_dir {
         report(p, "outputs", 0.9);
-        output::write_outputs(&results, dir)?;
+        output::write_outputs(&results, dir, options.model.as_deref().as_slice())?;
         lap("outputs", &mut stages);
     }
     results.summary.stage_seconds = stages;

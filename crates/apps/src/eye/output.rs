@@ -14,7 +14,7 @@ use super::motion::{PlannedMotion, half_angle_deviation_deg, listing_torsion_deg
 use super::{EyeError, EyeResults, EyeSummary, OPENSIM_MOMENT_ARMS_JSON, SaccadeFigures};
 use crate::report::{
     HtmlSection, LinePlot, Polyline3, Projection3, Series, Stroke, Table, html_page, html_table,
-    write_file,
+    write_file_protecting,
 };
 
 /// The files written by a run and its HTML section.
@@ -234,11 +234,17 @@ fn polyline(plant: &EyePlant, data: &PathData, i: usize, ins: Vector3<f64>) -> V
     pts
 }
 
-/// Writes every output file and the HTML pages into `dir`.
+/// Writes every output file and the HTML pages into `dir`, never replacing one of `inputs`.
 ///
 /// # Errors
 /// [`EyeError::Report`], [`EyeError::Wrap`].
-pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeError> {
+pub fn write_outputs(
+    results: &EyeResults,
+    dir: &Path,
+    inputs: &[&Path],
+) -> Result<EyeReport, EyeError> {
+    let write =
+        |name: &str, contents: String| write_file_protecting(&dir.join(name), contents, inputs);
     let plant = &results.plant;
     let deg = 180.0 / std::f64::consts::PI;
     let mut files = Vec::new();
@@ -272,7 +278,7 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
         })
         .collect();
     let t = Table::new(cols, rows)?;
-    write_file(&dir.join("moment_arms.csv"), t.to_csv())?;
+    write("moment_arms.csv", t.to_csv())?;
     files.push("moment_arms.csv".to_owned());
 
     // motion (.sto for OpenSim and kinematics csv)
@@ -285,8 +291,8 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
         .iter()
         .map(|f| vec![f.t, f.q[0], f.q[1], f.q[2], f.q[0], f.q[1], f.q[2]])
         .collect();
-    write_file(
-        &dir.join("eye_motion.sto"),
+    write(
+        "eye_motion.sto",
         Table::new(cols, rows)?.to_sto("eye_motion", false),
     )?;
     files.push("eye_motion.sto".to_owned());
@@ -329,10 +335,7 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
             ]
         })
         .collect();
-    write_file(
-        &dir.join("kinematics.csv"),
-        Table::new(cols, rows)?.to_csv(),
-    )?;
+    write("kinematics.csv", Table::new(cols, rows)?.to_csv())?;
     files.push("kinematics.csv".to_owned());
 
     // dynamics and activations
@@ -382,7 +385,7 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
             r
         })
         .collect();
-    write_file(&dir.join("dynamics.csv"), Table::new(cols, rows)?.to_csv())?;
+    write("dynamics.csv", Table::new(cols, rows)?.to_csv())?;
     files.push("dynamics.csv".to_owned());
     let f = &results.forward;
     let rows =
@@ -390,8 +393,8 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
             .zip(&f.error_deg)
             .map(|(t, e)| vec![*t, *e])
             .collect();
-    write_file(
-        &dir.join("forward_check.csv"),
+    write(
+        "forward_check.csv",
         Table::new(vec!["t".into(), "error_deg".into()], rows)?.to_csv(),
     )?;
     files.push("forward_check.csv".to_owned());
@@ -561,7 +564,7 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
             });
         }
     }
-    write_file(&dir.join("muscle_paths.svg"), proj.to_svg())?;
+    write("muscle_paths.svg", proj.to_svg())?;
     files.push("muscle_paths.svg".to_owned());
 
     let mut report = EyeReport {
@@ -569,16 +572,16 @@ pub fn write_outputs(results: &EyeResults, dir: &Path) -> Result<EyeReport, EyeE
         files,
     };
     report.section = build_section(results, cmp.as_ref(), &figs);
-    write_file(&dir.join("section.html"), report.section.to_html())?;
-    write_file(
-        &dir.join("eye.html"),
+    write("section.html", report.section.to_html())?;
+    write(
+        "eye.html",
         html_page(
             "Sinew — study A: extraocular muscles on SO(3)",
             std::slice::from_ref(&report.section),
         ),
     )?;
-    write_file(
-        &dir.join("summary.json"),
+    write(
+        "summary.json",
         serde_json::to_string_pretty(&results.summary).unwrap_or_default(),
     )?;
     report

@@ -38,7 +38,7 @@ pub use model::{BuildOptions, Built, build};
 
 use crate::cli::{ensure_dir, progress, say};
 use crate::error::Result;
-use crate::report::{HtmlSection, LinePlot, Series, Stroke, Table, html_table, write_file};
+use crate::report::{HtmlSection, LinePlot, Series, Stroke, Table, html_table};
 
 /// Output sampling interval (s).
 const OUTPUT_INTERVAL: f64 = 5e-4;
@@ -553,7 +553,7 @@ pub fn run(configs: &[PathBuf], out: &Path, quiet: bool) -> Result<ManipulatorRe
         out_dir: out.to_path_buf(),
         seconds,
     };
-    write_outputs(&results, out)?;
+    write_outputs(&results, out, configs)?;
     bar.finish_and_clear();
     let line: Vec<String> = results
         .configs
@@ -581,19 +581,24 @@ fn time(t: &Table) -> Vec<f64> {
     t.column("t (s)").unwrap_or_default()
 }
 
-/// Writes the CSV/.sto histories, JSON summary, plots and `index.html`.
-fn write_outputs(results: &ManipulatorResults, out: &Path) -> Result<()> {
+/// Writes the CSV/.sto histories, JSON summary, plots and `index.html`, never replacing one
+/// of the `configs` read.
+fn write_outputs(results: &ManipulatorResults, out: &Path, configs: &[PathBuf]) -> Result<()> {
+    let inputs: Vec<&Path> = configs.iter().map(PathBuf::as_path).collect();
+    let write = |name: &str, contents: String| {
+        crate::report::write_file_protecting(&out.join(name), contents, &inputs)
+    };
     for r in &results.configs {
         let stem = r.summary.name.to_lowercase();
-        write_file(&out.join(format!("{stem}.csv")), r.histories.to_csv())?;
-        write_file(
-            &out.join(format!("{stem}.sto")),
+        write(&format!("{stem}.csv"), r.histories.to_csv())?;
+        write(
+            &format!("{stem}.sto"),
             r.histories.to_sto(&r.summary.name, false),
         )?;
     }
     let json = serde_json::to_string_pretty(results)
         .map_err(|e| crate::error::AppError::Usage(format!("summary.json: {e}")))?;
-    write_file(&out.join("summary.json"), json)?;
+    write("summary.json", json)?;
     let mut sweep_csv = String::from("config,parameter,value,peak error (m)\n");
     for p in &results.sweep {
         sweep_csv.push_str(&format!(
@@ -601,10 +606,10 @@ fn write_outputs(results: &ManipulatorResults, out: &Path) -> Result<()> {
             p.config, p.parameter, p.value, p.peak_error
         ));
     }
-    write_file(&out.join("sweep.csv"), sweep_csv)?;
+    write("sweep.csv", sweep_csv)?;
     let section = report_section(results)?;
-    write_file(
-        &out.join("index.html"),
+    write(
+        "index.html",
         crate::report::html_page("Study C: mobile rigid–flexible manipulator", &[section]),
     )?;
     Ok(())

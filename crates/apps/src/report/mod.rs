@@ -36,6 +36,12 @@ pub enum ReportError {
         /// The OS error.
         message: String,
     },
+    /// An output would replace one of the tool's input files (nothing written).
+    #[error("`{path}`: refusing to overwrite an input file (nothing written)")]
+    OverwriteInput {
+        /// The file.
+        path: PathBuf,
+    },
     /// A table value is NaN or infinite (it would reach an output file).
     #[error(
         "table column `{column}` at {first_column} = {first_value} (row {row}): {value} is not finite"
@@ -86,38 +92,47 @@ pub enum ReportError {
 /// [`ReportError::Io`] naming the file; [`ReportError::NonFiniteField`] naming the file, line
 /// and column.
 pub fn write_file(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), ReportError> {
+    write_file_protecting(path, contents, &[])
+}
+
+/// As [`write_file`], also refusing to replace any of `inputs` (the files the tool read).
+///
+/// # Errors
+/// As [`write_file`], and [`ReportError::OverwriteInput`] when `path` is one of `inputs`.
+pub fn write_file_protecting(
+    path: &Path,
+    contents: impl AsRef<[u8]>,
+    inputs: &[&Path],
+) -> Result<(), ReportError> {
+    use musculoskeletal::motion::{self, MotionError};
+    let bytes = contents.as_ref();
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
-        check_csv_finite(path, contents.as_ref())?;
+        check_csv_finite(path, bytes)?;
     }
-    let io = |e: std::io::Error| ReportError::Io {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir).map_err(io)?;
-    // a temporary name beside the target, renamed when complete: readers never see a
-    // partial file, and a failed write leaves neither name behind
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        use std::io::Write as _;
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents.as_ref())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    motion::refuse_overwriting_input(path, inputs.iter().copied())
+        .and_then(|()| motion::write_atomic(path, bytes))
+        .map_err(|e| match e {
+            MotionError::OverwriteInput { path } => ReportError::OverwriteInput { path },
+            MotionError::Io { source, .. } => ReportError::Io {
+                path: path.to_path_buf(),
+                message: source.to_string(),
+            },
+            other => ReportError::Io {
+                path: path.to_path_buf(),
+                message: other.to_string(),
+            },
+        })
 }
 
 /// Refuses a CSV text whose fields include `NaN` or an infinity (as Rust formats them).
@@ -860,6 +875,29 @@ mod csv_guard_tests {
         // words that merely contain "inf" or "nan" are fields like any other
         super::write_file(&path, "name,info\ninfo,-0.5e-3\nnano,1\n").unwrap();
         assert!(path.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn an_input_is_never_replaced_even_under_another_spelling() {
+        let dir = std::env::temp_dir().join(format!("sinew-protect-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let input = dir.join("model.json");
+        std::fs::write(&input, "{}").unwrap();
+        // the same file reached through `sub/..`
+        let out = dir.join("sub").join("..").join("model.json");
+        let e = super::write_file_protecting(&out, "new", &[input.as_path()]).unwrap_err();
+        assert!(
+            matches!(e, super::ReportError::OverwriteInput { .. }),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&input).unwrap(), "{}");
+        // another name in the same directory is written
+        super::write_file_protecting(&dir.join("out.json"), "new", &[input.as_path()]).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.join("out.json")).unwrap(),
+            "new"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

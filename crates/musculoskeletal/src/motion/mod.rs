@@ -33,5 +33,5 @@ pub use external_loads::{ExternalForceSpec, ExternalForceValue, ExternalLoads, E
 pub use filter::{ProcessedCoordinates, lowpass_iir, pad_signal};
 pub use gcv_spline::{GcvSpline, GcvSplineSet, Smoothing};
 pub use setup::{AnalyzeSetup, InverseDynamicsSetup, StaticOptimizationSettings};
-pub use storage::Storage;
+pub use storage::{Storage, refuse_overwriting_input, write_atomic};
 pub use trc::MarkerData;

@@ -538,6 +538,44 @@ impl Storage {
         }
     }
 
+    /// A copy with extra columns, each a multiple of an existing one: `(label, source column,
+    /// factor)`. Used to share one motion coordinate among several model coordinates (one
+    /// lumbar angle over five intervertebral joints); units follow the source column.
+    ///
+    /// # Errors
+    /// [`MotionError::InvalidArgument`] for a source column out of range, a non-finite factor,
+    /// or a label that is empty, has white space or is already a column.
+    pub fn with_scaled_columns(&self, extra: &[(String, usize, f64)]) -> Result<Storage> {
+        let ncol = self.labels.len();
+        for (label, j, factor) in extra {
+            if *j >= ncol || !factor.is_finite() || self.labels.contains(label) {
+                return Err(MotionError::InvalidArgument {
+                    what: format!("table `{}` new column `{label}`", self.name),
+                    message: if self.labels.contains(label) {
+                        "a column of that name exists".to_string()
+                    } else {
+                        format!("{factor} × column {j} of {ncol}")
+                    },
+                });
+            }
+        }
+        let mut out = self.clone();
+        out.labels.extend(extra.iter().map(|(l, _, _)| l.clone()));
+        out.values = self
+            .values
+            .chunks(ncol.max(1))
+            .take(self.time.len())
+            .flat_map(|row| {
+                row.iter()
+                    .copied()
+                    .chain(extra.iter().map(|&(_, j, f)| f * row[j]))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        out.validate()?;
+        Ok(out)
+    }
+
     /// The rows with `t0 ≤ time ≤ t1`, as a new table (same name, header and labels).
     pub fn time_window(&self, t0: f64, t1: f64) -> Storage {
         let start = self.time.partition_point(|&t| t < t0);
@@ -593,15 +631,13 @@ impl Storage {
     /// As [`Storage::write_sto`].
     pub fn write_sto_protecting(&self, path: impl AsRef<Path>, inputs: &[&Path]) -> Result<()> {
         let path = path.as_ref();
-        let same = |a: &Path| match (a.canonicalize(), path.canonicalize()) {
-            (Ok(x), Ok(y)) => x == y,
-            _ => false,
-        };
-        if self.source.as_deref().is_some_and(same) || inputs.iter().any(|p| same(p)) {
-            return Err(MotionError::OverwriteInput {
-                path: path.to_path_buf(),
-            });
-        }
+        refuse_overwriting_input(
+            path,
+            self.source
+                .as_deref()
+                .into_iter()
+                .chain(inputs.iter().copied()),
+        )?;
         let text = self.to_sto_string();
         write_atomic(path, text.as_bytes())
     }
@@ -685,8 +721,36 @@ fn push_number(s: &mut String, v: f64) {
     }
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+/// Refuses `path` as an output when it names the same existing file as one of `inputs`
+/// (compared after resolving links and `..`), so a tool never replaces what it read.
+///
+/// # Errors
+/// [`MotionError::OverwriteInput`] naming `path`.
+pub fn refuse_overwriting_input<'a>(
+    path: &Path,
+    inputs: impl IntoIterator<Item = &'a Path>,
+) -> Result<()> {
+    let Ok(target) = path.canonicalize() else {
+        // a file that does not exist yet cannot be an input
+        return Ok(());
+    };
+    if inputs
+        .into_iter()
+        .any(|p| p.canonicalize().is_ok_and(|p| p == target))
+    {
+        return Err(MotionError::OverwriteInput {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to a temporary file beside `path` (flushed to disk), then renames it over
+/// `path`: readers never see a partial file, and a failed write leaves neither name behind.
+///
+/// # Errors
+/// [`MotionError::Io`] naming `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let io = |source| MotionError::Io {
         path: path.to_path_buf(),
         source,
