@@ -157,16 +157,30 @@ fn bench_warm_started(c: &mut Criterion) {
     ] {
         let path = WirePath::single_span(name, vec![Obstacle::new(name, surface)]).unwrap();
         let mut data = WrapData::new(&path);
-        let p = pts[3];
+        // the contact of a seam-crossing wrap has one end within the cylindrical part
+        // (|y| < 0.15) and one beyond it
+        let crosses = |data: &WrapData| {
+            let (a, b) = (data.contacts[0].start.y.abs(), data.contacts[0].end.y.abs());
+            data.contacts[0].active && a.min(b) < 0.15 && a.max(b) > 0.15
+        };
+        // pair 3, except on the capsule, where it wraps a cap only: the first pair that
+        // crosses the seam
+        let p = if name == "capsule_seam" {
+            *pts.iter()
+                .find(|p| {
+                    let mut d = WrapData::new(&path);
+                    solve_path(&path, &mut d, &p[..], &[pose], &settings).is_ok() && crosses(&d)
+                })
+                .expect("capsule_seam: no seam-crossing pair")
+        } else {
+            pts[3]
+        };
         solve_path(&path, &mut data, &p, &[pose], &settings).unwrap();
         assert!(data.contacts[0].active, "{name}: unwrapped bench case");
-        if name == "capsule_seam" {
-            let (a, b) = (data.contacts[0].start.y.abs(), data.contacts[0].end.y.abs());
-            assert!(
-                a.min(b) < 0.15 && a.max(b) > 0.15,
-                "capsule_seam: no seam crossing"
-            );
-        }
+        assert!(
+            name != "capsule_seam" || crosses(&data),
+            "capsule_seam: no seam crossing"
+        );
         let mut k = 0_u32;
         c.bench_function(&format!("wrapping/{name}_warm_path"), |b| {
             b.iter(|| {

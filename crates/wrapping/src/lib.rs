@@ -17,8 +17,12 @@
 //!   contact geodesic, the path error at both geodesic ends, the analytic block-tridiagonal
 //!   Jacobian from the Jacobi fields, a 10° step cap and a backtracking line search; closed-form
 //!   geodesics on the sphere, cylinders and capsule (on the capsule, helix and great-circle
-//!   pieces joined at the seams, with their Jacobi transfer matrices multiplied),
-//!   RK4-integrated geodesics with projection on the ellipsoid and torus. Touchdown: an
+//!   pieces joined at the seams, with their Jacobi transfer matrices multiplied), integrated
+//!   geodesics on the ellipsoid (in space, with projection) and torus (reduced to one degree
+//!   of freedom by Clairaut's relation) by order-8 Gragg–Bulirsch–Stoer steps. A warm solve
+//!   reuses the previous solve's geodesic (cached per contact) and applies its last, tiny
+//!   Newton step to the geodesic ends through the Jacobi fields, so it integrates each
+//!   geodesic once when the path moves a little. Touchdown: an
 //!   inactive obstacle whose straight part enters it starts at the tracking point (closest
 //!   approach); lift-off: a geodesic whose length turns negative is dropped; the contact set
 //!   is iterated until stable.
@@ -77,12 +81,19 @@
 //! * OpenSim's classic `WrapCylinder` is not a geodesic when the wire has a pitch along the
 //!   axis: on the fixture its lengths exceed ours (the true shortest) by up to 1.4e-4 m on
 //!   5–30 cm wires; planar cylinder cases and all `WrapSphere` cases agree to 1e-15 m.
-//! * Ellipsoid and torus geodesics are integrated by fixed-step RK4 (step
-//!   [`WrapSettings::integrator_step`] × the smallest radius of curvature) with projection:
-//!   about 1e-9 m length error at the default on unit-size obstacles, and 1e-11 relative
-//!   agreement with OpenSim's `Scholz2015GeometryPath`. This is slow: a warm-started solve
-//!   takes about 12 µs on a torus and 50 µs on an ellipsoid (tolerance 1e-12; 16 µs at
-//!   Simbody's 0.1°) in `benches/wrapping.rs`, above the 5 µs target.
+//! * Ellipsoid and torus geodesics are integrated with a fixed number of order-8 Gragg–
+//!   Bulirsch–Stoer steps (at most [`WrapSettings::integrator_step`] × the smallest radius of
+//!   curvature; 17 right-hand-side evaluations each). At the default (0.2) geodesic ends and
+//!   Jacobi fields agree with great circles on a round ellipsoid and with the torus's
+//!   embedded-space integration within 3e-10 on unit-size obstacles (tests: 1e-9); lengths
+//!   agree with closed forms (torus equator and meridian, round ellipsoid) within 3e-12 m
+//!   and with OpenSim's `Scholz2015GeometryPath` within 3e-12 relative (measured; the tests
+//!   assert 1e-9 m, 5e-9 m and 1e-6). A warm-started solve (end point moved 1e-4 m,
+//!   tolerance 1e-12) took 10 µs on the ellipsoid and 5–6 µs on the torus on a loaded 2-core
+//!   machine (load 5.5–7; 56–58 µs and 13–21 µs with the earlier RK4 integrator in the same
+//!   session), 1.2 µs at Simbody's 0.1°, in `benches/wrapping.rs`: still above the 5 µs
+//!   target on the ellipsoid at that load; about a third of it is the Newton bookkeeping
+//!   (the closed-form sphere through the same solver takes 3.5 µs).
 //! * On one of 32 `Scholz2015GeometryPath` fixture cases (a cylinder) Simbody's length is
 //!   below the closed-form shortest path outside the cylinder; ours is the closed form.
 //! * Capsule ([`Surface::Capsule`]): C¹, so lengths and gradients stay continuous when a

@@ -57,18 +57,22 @@ pub(crate) struct Workspace {
     pub(crate) step: Vec<f64>,
     /// Contact states before a trial step (line search).
     pub(crate) saved: Vec<Contact>,
+    /// Per contact of the whole path (not only the span), its last shot geodesic.
+    pub(crate) shots: Vec<ShotCache>,
+    /// Index in `shots` of the solved span's first contact.
+    pub(crate) span_offset: usize,
 }
 
 impl Workspace {
-    /// Grows the buffers to hold `widest` geodesics (allocates only if they are smaller,
-    /// i.e. after deserialising a `WrapData`).
-    pub(crate) fn ensure(&mut self, widest: usize) {
-        if self.geo.len() < widest {
-            *self = Self::new(widest);
+    /// Grows the buffers to hold `widest` geodesics per span and `ncontact` contacts
+    /// (allocates only if they are smaller, i.e. after deserialising a `WrapData`).
+    pub(crate) fn ensure(&mut self, widest: usize, ncontact: usize) {
+        if self.geo.len() < widest || self.shots.len() < ncontact {
+            *self = Self::new(widest, ncontact);
         }
     }
 
-    pub(crate) fn new(widest: usize) -> Self {
+    pub(crate) fn new(widest: usize, ncontact: usize) -> Self {
         let n = 4 * widest;
         Self {
             active: Vec::with_capacity(widest),
@@ -78,6 +82,8 @@ impl Workspace {
             err: vec![0.0; n],
             step: vec![0.0; n],
             saved: Vec::with_capacity(widest),
+            shots: vec![ShotCache::default(); ncontact],
+            span_offset: 0,
         }
     }
 }
@@ -87,10 +93,29 @@ fn integrator_step(surface: &Surface, settings: &WrapSettings) -> f64 {
 }
 
 /// Shoots the contact's geodesic and expresses it in the world frame.
+#[cfg(test)]
 pub(crate) fn evaluate(surface: &Surface, pose: &SE3, c: &Contact, step: f64) -> Geo {
-    let shot: Shot = surface.shoot(&c.local_start, &c.local_tangent, c.arc_length, step);
+    let shot = surface.shoot(&c.local_start, &c.local_tangent, c.arc_length, step);
+    to_world(surface, pose, c, &shot)
+}
+
+/// [`evaluate`] through the contact's [`ShotCache`].
+fn evaluate_cached(
+    surface: &Surface,
+    pose: &SE3,
+    c: &Contact,
+    step: f64,
+    cache: &mut ShotCache,
+) -> Geo {
+    let shot = cache.shoot(surface, c, step);
+    to_world(surface, pose, c, &shot)
+}
+
+/// The geodesic `shot` from the contact's start state, in the world frame.
+fn to_world(surface: &Surface, pose: &SE3, c: &Contact, shot: &Shot) -> Geo {
     let r = pose.rotation.matrix();
-    let (n0l, n1l) = (surface.normal(&c.local_start), surface.normal(&shot.point));
+    let (n0l, s0l) = surface.normal_and_shape(&c.local_start);
+    let (n1l, s1l) = surface.normal_and_shape(&shot.point);
     let (t0, n0) = (r * c.local_tangent, r * n0l);
     let (t1, n1) = (r * shot.tangent, r * n1l);
     Geo {
@@ -98,15 +123,81 @@ pub(crate) fn evaluate(surface: &Surface, pose: &SE3, c: &Contact, step: f64) ->
         t0,
         n0,
         b0: t0.cross(&n0),
-        s0: r * surface.shape_operator(&c.local_start) * r.transpose(),
+        s0: r * s0l * r.transpose(),
         p1: pose.act(&shot.point),
         t1,
         n1,
         b1: t1.cross(&n1),
-        s1: r * surface.shape_operator(&shot.point) * r.transpose(),
+        s1: r * s1l * r.transpose(),
         shift: shot.shift,
         turn: shot.turn,
         length: c.arc_length,
+    }
+}
+
+/// The inputs of one shot: surface, start point and tangent (obstacle frame), length and
+/// integrator step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ShotKey {
+    surface: Surface,
+    start: Vector3<f64>,
+    tangent: Vector3<f64>,
+    length: f64,
+    step: f64,
+}
+
+impl ShotKey {
+    fn new(surface: &Surface, c: &Contact, step: f64) -> Self {
+        Self {
+            surface: *surface,
+            start: c.local_start,
+            tangent: c.local_tangent,
+            length: c.arc_length,
+            step,
+        }
+    }
+}
+
+/// The last geodesic shot for one contact (obstacle frame) with the inputs that made it. A
+/// warm solve starts from the previous solve's final state, which the cache holds, so its
+/// first path-error evaluation needs no integration (on the ellipsoid and torus, where a
+/// shot is the bulk of the cost); the obstacle pose is applied afterwards, so a moving
+/// obstacle still hits. Exact-equality keys: a hit returns what the last integration (or
+/// the first-order update of [`linear_final_step`], flagged) gave for the same inputs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct ShotCache {
+    key: Option<ShotKey>,
+    shot: Option<Shot>,
+    /// True if `shot` was integrated, false if it is a first-order update of one.
+    integrated: bool,
+}
+
+impl ShotCache {
+    /// The cached geodesic if it was made for this surface, contact state and step.
+    fn current(&self, surface: &Surface, c: &Contact, step: f64) -> Option<Shot> {
+        if self.key == Some(ShotKey::new(surface, c, step)) {
+            self.shot
+        } else {
+            None
+        }
+    }
+
+    /// Remembers `shot` as the geodesic of this surface, contact state and step.
+    fn store(&mut self, surface: &Surface, c: &Contact, step: f64, shot: Shot, integrated: bool) {
+        self.key = Some(ShotKey::new(surface, c, step));
+        self.shot = Some(shot);
+        self.integrated = integrated;
+    }
+
+    /// The contact's geodesic: the cached one if the surface, start state, length and
+    /// integrator step are unchanged, else shot and remembered.
+    fn shoot(&mut self, surface: &Surface, c: &Contact, step: f64) -> Shot {
+        if let Some(shot) = self.current(surface, c, step) {
+            return shot;
+        }
+        let shot = surface.shoot(&c.local_start, &c.local_tangent, c.arc_length, step);
+        self.store(surface, c, step, shot, true);
+        shot
     }
 }
 
@@ -397,6 +488,112 @@ pub(crate) fn check_lateral(ob: &crate::path::Obstacle, z: f64) -> Result<(), Wr
     Ok(())
 }
 
+/// Evaluates the span's active geodesics into `ws.geo` (through the shot caches).
+fn evaluate_active(
+    path: &WirePath,
+    contacts: &[Contact],
+    poses: &[SE3],
+    settings: &WrapSettings,
+    ws: &mut Workspace,
+) {
+    for k in 0..ws.active.len() {
+        let ci = ws.active[k];
+        let c = &contacts[ci];
+        let s = &path.obstacles[c.obstacle].surface;
+        let cache = &mut ws.shots[ws.span_offset + ci];
+        ws.geo[k] = evaluate_cached(
+            s,
+            &poses[c.obstacle],
+            c,
+            integrator_step(s, settings),
+            cache,
+        );
+    }
+}
+
+/// A Newton step whose largest correction q (rad; lengths over the obstacle's step scale)
+/// has q² below `LINEAR_STEP` × tolerance is applied to the geodesics to first order (see
+/// [`linear_final_step`]): the neglected second-order change of the path error, about q²
+/// times the (order-one) second derivatives of the geodesic end, is then a small fraction of
+/// the tolerance.
+const LINEAR_STEP: f64 = 1e-4;
+
+/// Applies the Newton step in `ws.step` with the geodesic ends moved to first order instead
+/// of integrated anew: each contact's start state exactly ([`apply_correction`]), its end
+/// point and tangent by the natural variations of the current shot (`ws.var`, the Jacobi
+/// fields of the Jacobian just solved; the Jacobi fields themselves are kept), only from
+/// integrated shots. This is the last Newton step of a warm solve, so it saves one
+/// integration per solve. Returns the path
+/// error, recomputed from the moved geometry, if within the tolerance (the first-order shots
+/// are then cached as the contacts' geodesics); otherwise restores the contacts and clears
+/// their caches for the line search and returns `None`.
+fn linear_final_step(
+    path: &WirePath,
+    contacts: &mut [Contact],
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    poses: &[SE3],
+    settings: &WrapSettings,
+    ws: &mut Workspace,
+) -> Option<f64> {
+    let m = ws.active.len();
+    let slot = |ws: &Workspace, k: usize| ws.span_offset + ws.active[k];
+    // every current geodesic must be the cached shot the variations were taken of, and an
+    // integrated one (first-order updates do not chain, so their error stays one q²)
+    for k in 0..m {
+        let c = &contacts[ws.active[k]];
+        let s = &path.obstacles[c.obstacle].surface;
+        let cache = &ws.shots[slot(ws, k)];
+        cache.current(s, c, integrator_step(s, settings))?;
+        if !cache.integrated {
+            return None;
+        }
+    }
+    for k in 0..m {
+        let ci = ws.active[k];
+        let o = contacts[ci].obstacle;
+        let surface = &path.obstacles[o].surface;
+        let step = integrator_step(surface, settings);
+        let old = ws.shots[slot(ws, k)].current(surface, &contacts[ci], step)?;
+        let g = ws.geo[k];
+        let q = [
+            ws.step[4 * k],
+            ws.step[4 * k + 1],
+            ws.step[4 * k + 2],
+            ws.step[4 * k + 3],
+        ];
+        // world-frame first-order motion of the end point and tangent (t = n × b)
+        let (mut dp1, mut dt1) = (Vector3::zeros(), Vector3::zeros());
+        for (v, qc) in ws.var[k].iter().zip(q) {
+            dp1 += v.dp1 * qc;
+            dt1 += (v.dn1.cross(&g.b1) + g.n1.cross(&v.db1)) * qc;
+        }
+        apply_correction(surface, &mut contacts[ci], &q);
+        let rt = poses[o].rotation.matrix().transpose();
+        let point = surface.project(&(old.point + rt * dp1));
+        let n = surface.normal(&point);
+        let t = old.tangent + rt * dt1;
+        let shot = Shot {
+            point,
+            tangent: (t - n * n.dot(&t)).normalize(),
+            ..old
+        };
+        let s = slot(ws, k);
+        ws.shots[s].store(surface, &contacts[ci], step, shot, false);
+        ws.geo[k] = to_world(surface, &poses[o], &contacts[ci], &shot);
+    }
+    let residual = path_error(ws, m, a, b, false);
+    if residual <= settings.tolerance {
+        return Some(residual);
+    }
+    for k in 0..m {
+        let s = slot(ws, k);
+        contacts[ws.active[k]] = ws.saved[k];
+        ws.shots[s] = ShotCache::default();
+    }
+    None
+}
+
 /// Newton iterations on the active geodesics of one span. Returns (iterations, residual).
 fn newton(
     path: &WirePath,
@@ -414,11 +611,7 @@ fn newton(
     let mut fresh = false;
     for it in 0..=settings.max_iterations {
         if !fresh {
-            for k in 0..m {
-                let c = &contacts[ws.active[k]];
-                let s = &path.obstacles[c.obstacle].surface;
-                ws.geo[k] = evaluate(s, &poses[c.obstacle], c, integrator_step(s, settings));
-            }
+            evaluate_active(path, contacts, poses, settings, ws);
         }
         fresh = false;
         residual = path_error(ws, m, a, b, true);
@@ -447,6 +640,8 @@ fn newton(
         }
         // cap the step at max_step_angle (lengths scaled by each obstacle's length scale)
         let mut factor: f64 = 1.0;
+        // the largest correction in the same units (rad)
+        let mut size: f64 = 0.0;
         for k in 0..m {
             let scale = path.obstacles[contacts[ws.active[k]].obstacle]
                 .surface
@@ -454,18 +649,28 @@ fn newton(
             let cap = settings.max_step_angle;
             let q = &ws.step[4 * k..4 * k + 4];
             for (i, &qi) in q.iter().enumerate() {
-                let lim = if i == 2 { cap } else { cap * scale };
+                let (lim, angle) = if i == 2 {
+                    (cap, qi.abs())
+                } else {
+                    (cap * scale, qi.abs() / scale)
+                };
+                size = size.max(angle);
                 if qi.abs() > lim {
                     factor = factor.min(lim / qi.abs());
                 }
             }
         }
-        // backtracking line search on the path-error norm
-        let norm0: f64 = ws.err[..n].iter().map(|e| e * e).sum();
         ws.saved.clear();
         for k in 0..m {
             ws.saved.push(contacts[ws.active[k]]);
         }
+        if size * size <= LINEAR_STEP * settings.tolerance
+            && let Some(r) = linear_final_step(path, contacts, a, b, poses, settings, ws)
+        {
+            return Ok((it + 1, r));
+        }
+        // backtracking line search on the path-error norm
+        let norm0: f64 = ws.err[..n].iter().map(|e| e * e).sum();
         for _ in 0..8 {
             for k in 0..m {
                 let ci = ws.active[k];
@@ -477,11 +682,7 @@ fn newton(
                 }
                 apply_correction(&path.obstacles[o].surface, &mut contacts[ci], &q);
             }
-            for k in 0..m {
-                let c = &contacts[ws.active[k]];
-                let s = &path.obstacles[c.obstacle].surface;
-                ws.geo[k] = evaluate(s, &poses[c.obstacle], c, integrator_step(s, settings));
-            }
+            evaluate_active(path, contacts, poses, settings, ws);
             path_error(ws, m, a, b, false);
             let norm: f64 = ws.err[..n].iter().map(|e| e * e).sum();
             if norm < norm0 {
@@ -579,15 +780,16 @@ pub(crate) fn solve_span(
             if contacts[i].active {
                 continue;
             }
-            let x = contacts[..i]
-                .iter()
-                .rev()
-                .find(|c| c.active)
-                .map(|c| {
+            let x = match contacts[..i].iter().rposition(|c| c.active) {
+                Some(j) => {
+                    let c = &contacts[j];
                     let s = &path.obstacles[c.obstacle].surface;
-                    evaluate(s, &poses[c.obstacle], c, integrator_step(s, settings)).p1
-                })
-                .unwrap_or(*a);
+                    let cache = &mut ws.shots[ws.span_offset + j];
+                    let step = integrator_step(s, settings);
+                    evaluate_cached(s, &poses[c.obstacle], c, step, cache).p1
+                }
+                None => *a,
+            };
             let y = contacts[i + 1..]
                 .iter()
                 .find(|c| c.active)

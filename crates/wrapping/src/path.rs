@@ -78,8 +78,10 @@ pub struct WrapSettings {
     /// Largest Newton step, as an angle (rad); lengths are capped at this angle times the
     /// obstacle's length scale. Default: 10° (Simbody).
     pub max_step_angle: f64,
-    /// Integrator step for ellipsoid and torus geodesics, as a fraction of the obstacle's
-    /// smallest radius of curvature. Default: 0.02.
+    /// Largest integrator step for ellipsoid and torus geodesics (order-8 Gragg–Bulirsch–
+    /// Stoer steps), as a fraction of the obstacle's smallest radius of curvature. Default:
+    /// 0.2 (geodesic end points within about 1e-10 of the converged integration on unit-size
+    /// obstacles).
     pub integrator_step: f64,
     /// Use the closed-form tangent–arc–tangent solution for a span with a single sphere or
     /// cylinder. Default: true.
@@ -114,7 +116,7 @@ impl Default for WrapSettings {
             tolerance: 1e-12,
             max_iterations: 50,
             max_step_angle: 10f64.to_radians(),
-            integrator_step: 0.02,
+            integrator_step: 0.2,
             closed_form: true,
             warm_start: true,
         }
@@ -205,6 +207,7 @@ impl WrapData {
             contact_offset.push(contacts.len());
             widest = widest.max(span.len());
         }
+        let ncontact = contacts.len();
         Self {
             length: 0.0,
             contacts,
@@ -215,7 +218,7 @@ impl WrapData {
             dlen_dobstacle: vec![Vector6::zeros(); path.obstacles.len()],
             iterations: 0,
             residual: 0.0,
-            ws: Workspace::new(widest),
+            ws: Workspace::new(widest, ncontact),
         }
     }
 
@@ -350,7 +353,7 @@ pub fn solve_path(
     data.iterations = 0;
     data.residual = 0.0;
     let widest = path.spans.iter().map(Vec::len).max().unwrap_or(0);
-    data.ws.ensure(widest);
+    data.ws.ensure(widest, data.contacts.len());
     for (k, span) in path.spans.iter().enumerate() {
         let (a, b) = (points[k], points[k + 1]);
         let range = data.contact_offset[k]..data.contact_offset[k + 1];
@@ -360,6 +363,7 @@ pub fn solve_path(
             && path.obstacles[span[0]].surface.is_analytic()
             && closed_form_span(path, contacts, &a, &b, world_from_obstacle)?;
         if !closed && !span.is_empty() {
+            data.ws.span_offset = data.contact_offset[k];
             let solved = ngv::solve_span(
                 path,
                 contacts,

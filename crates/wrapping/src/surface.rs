@@ -69,7 +69,7 @@ pub(crate) struct Implicit {
 }
 
 /// The end state of a shot geodesic (local frame) and its two binormal Jacobi fields.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Shot {
     /// End point.
     pub point: Vector3<f64>,
@@ -251,11 +251,17 @@ impl Surface {
     /// Shape operator S = P·H·P/|∇f| at `x` (local frame), P = I − nnᵀ; dn = S·dx for a
     /// tangent displacement dx. Positive semi-definite on convex surfaces.
     pub(crate) fn shape_operator(&self, x: &Vector3<f64>) -> Matrix3<f64> {
+        self.normal_and_shape(x).1
+    }
+
+    /// [`Surface::normal`] and [`Surface::shape_operator`] at `x` from one evaluation of the
+    /// implicit function.
+    pub(crate) fn normal_and_shape(&self, x: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
         let imp = self.implicit(x);
         let g = imp.grad.norm();
         let n = imp.grad / g;
         let p = Matrix3::identity() - n * n.transpose();
-        p * imp.hess * p / g
+        (n, p * imp.hess * p / g)
     }
 
     /// Projects `x` onto the surface along the gradient (Newton on f), local frame.
@@ -398,130 +404,245 @@ impl Surface {
                 radius,
                 half_height,
             } => capsule_geodesic(radius, half_height, p0, t0, l),
-            Surface::Ellipsoid { .. } | Surface::Torus { .. } => self.integrate(p0, t0, l, step),
+            Surface::Ellipsoid { .. } => self.integrate_embedded(p0, t0, l, step),
+            Surface::Torus {
+                major_radius,
+                minor_radius,
+            } => torus_clairaut(major_radius, minor_radius, p0, t0, l, step),
         }
     }
 
-    /// The terms of the geodesic and Jacobi equations at `x` for the direction `t` (local
-    /// frame): outward unit normal n, `t` projected onto the tangent plane, normal curvature
-    /// κ = tᵀ H t/|∇f| (so t' = −κ n) and the Gaussian curvature K (a'' = −K a). Closed-form
-    /// K on the ellipsoid (1/(a²b²c²|x∘a⁻²|⁴)) and torus (d/((d² + z²)ρ), d = ρ − R).
-    #[inline]
-    fn geodesic_terms(
+    /// Geodesic and Jacobi fields integrated in the embedding space (any surface with an
+    /// implicit function; the ellipsoid's production path): state (x, t, a₁, a₁′, a₂, a₂′) with
+    /// x′ = t, t′ = −(tᵀHt/|∇f|²)∇f (the geodesic equation: the acceleration is normal) and
+    /// a″ = −K a, by [`gbs_step`]s of at most `step`, each followed by a projection of x onto
+    /// the surface (one Newton step on f) and of t onto the unit tangent.
+    pub(crate) fn integrate_embedded(
         &self,
-        x: &Vector3<f64>,
-        t: &Vector3<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
-        match *self {
-            Surface::Ellipsoid { semi_axes: ax } => {
-                let inv2 = Vector3::new(
-                    1.0 / (ax.x * ax.x),
-                    1.0 / (ax.y * ax.y),
-                    1.0 / (ax.z * ax.z),
-                );
+        p0: &Vector3<f64>,
+        t0: &Vector3<f64>,
+        l: f64,
+        step: f64,
+    ) -> Shot {
+        let nstep = step_count(l, step);
+        let h = l / nstep as f64;
+        let mut y = [p0.x, p0.y, p0.z, t0.x, t0.y, t0.z, 1.0, 0.0, 0.0, 1.0];
+        // the ellipsoid's constants once per shot, not per evaluation
+        let rhs = match *self {
+            Surface::Ellipsoid { semi_axes: ax } => EmbeddedRhs::Ellipsoid {
+                inv2: ax.map(|a| 1.0 / (a * a)),
+                k0: 1.0 / (ax.x * ax.y * ax.z).powi(2),
+            },
+            _ => EmbeddedRhs::Implicit(*self),
+        };
+        for _ in 0..nstep {
+            y = gbs_step(|y| rhs.eval(y), &y, h);
+            let x = Vector3::new(y[0], y[1], y[2]);
+            let imp = self.implicit(&x);
+            let x = x - imp.grad * (imp.f / imp.grad.norm_squared());
+            let n = self.normal(&x);
+            let t = Vector3::new(y[3], y[4], y[5]);
+            let t = (t - n * n.dot(&t)).normalize();
+            y[..3].copy_from_slice(x.as_slice());
+            y[3..6].copy_from_slice(t.as_slice());
+        }
+        Shot {
+            point: Vector3::new(y[0], y[1], y[2]),
+            tangent: Vector3::new(y[3], y[4], y[5]),
+            shift: (y[6], y[7]),
+            turn: (y[8], y[9]),
+        }
+    }
+}
+
+/// The right-hand side of [`Surface::integrate_embedded`]: the ellipsoid with its constants
+/// precomputed, or any surface through its implicit function.
+#[derive(Debug, Clone, Copy)]
+enum EmbeddedRhs {
+    Ellipsoid {
+        /// (1/a², 1/b², 1/c²).
+        inv2: Vector3<f64>,
+        /// 1/(a²b²c²).
+        k0: f64,
+    },
+    Implicit(Surface),
+}
+
+impl EmbeddedRhs {
+    /// Right-hand side of the embedded geodesic and Jacobi equations (see
+    /// [`Surface::integrate_embedded`]): closed-form ∇f, tᵀHt and Gaussian curvature K on the
+    /// ellipsoid (K = 1/(a²b²c²|x∘a⁻²|⁴)) and torus (K = d/((d² + z²)ρ), d = ρ − R), the
+    /// shape operator's on the other surfaces.
+    #[inline]
+    fn eval(&self, y: &[f64; 10]) -> [f64; 10] {
+        let x = Vector3::new(y[0], y[1], y[2]);
+        let t = Vector3::new(y[3], y[4], y[5]);
+        let (g, tht, k) = match *self {
+            EmbeddedRhs::Ellipsoid { inv2, k0 } => {
                 let g = x.component_mul(&inv2);
                 let g2 = g.norm_squared();
-                let gn = g2.sqrt();
-                let n = g / gn;
-                let tp = t - n * n.dot(t);
-                let kn = tp.component_mul(&tp).dot(&inv2) / gn;
-                let abc = ax.x * ax.y * ax.z;
-                (n, tp, kn, 1.0 / (abc * abc * g2 * g2))
+                (g, t.component_mul(&t).dot(&inv2), k0 / (g2 * g2))
             }
-            Surface::Torus {
+            EmbeddedRhs::Implicit(Surface::Torus {
                 major_radius: rr, ..
-            } => {
+            }) => {
+                // f = ((ρ − R)² + z²)/2 (unscaled)
                 let rho = (x.x * x.x + x.y * x.y).sqrt().max(1e-12 * rr);
                 let d = rho - rr;
                 let g = Vector3::new(d * x.x / rho, d * x.y / rho, x.z);
-                let g2 = g.norm_squared();
-                let gn = g2.sqrt();
-                let n = g / gn;
-                let tp = t - n * n.dot(t);
-                // tᵀHt for f = ((ρ − R)² + z²)/2
-                let txy2 = tp.x * tp.x + tp.y * tp.y;
-                let radial = (x.x * tp.x + x.y * tp.y) / rho;
-                let tht = tp.norm_squared() - rr / rho * txy2 + rr / rho * radial * radial;
-                (n, tp, tht / gn, d / (g2 * rho))
+                let txy2 = t.x * t.x + t.y * t.y;
+                let radial = (x.x * t.x + x.y * t.y) / rho;
+                let tht = t.norm_squared() - rr / rho * (txy2 - radial * radial);
+                (g, tht, d / (g.norm_squared() * rho))
             }
-            Surface::Sphere { .. }
-            | Surface::Cylinder { .. }
-            | Surface::CappedCylinder { .. }
-            | Surface::Capsule { .. } => {
-                // not integrated (closed forms); generic shape-operator terms
-                let imp = self.implicit(x);
-                let gn = imp.grad.norm();
-                let n = imp.grad / gn;
-                let tp = t - n * n.dot(t);
-                let s = self.shape_operator(x);
+            EmbeddedRhs::Implicit(surface) => {
+                // the shape operator's terms (the sphere, cylinders and capsule have closed-
+                // form geodesics in production; these serve the tests)
+                let imp = surface.implicit(&x);
+                let n = imp.grad.normalize();
+                let s = surface.shape_operator(&x);
+                let tp = t - n * n.dot(&t);
                 let b = tp.cross(&n);
                 let (tt, bb) = (tp.norm_squared().max(1e-300), b.norm_squared().max(1e-300));
                 let kt = tp.dot(&(s * tp)) / tt;
                 let kb = b.dot(&(s * b)) / bb;
                 let tau = tp.dot(&(s * b)) / (tt * bb).sqrt();
-                (n, tp, tp.dot(&(imp.hess * tp)) / gn, kt * kb - tau * tau)
+                (imp.grad, t.dot(&(imp.hess * t)), kt * kb - tau * tau)
             }
-        }
+        };
+        let dt = g * (-tht / g.norm_squared());
+        [
+            t.x,
+            t.y,
+            t.z,
+            dt.x,
+            dt.y,
+            dt.z,
+            y[7],
+            -k * y[6],
+            y[9],
+            -k * y[8],
+        ]
     }
+}
 
-    /// Geodesic and Jacobi fields by RK4 with projection onto the surface after each step.
-    fn integrate(&self, p0: &Vector3<f64>, t0: &Vector3<f64>, l: f64, step: f64) -> Shot {
-        // state: x, t, (a1, a1'), (a2, a2')
-        #[derive(Clone, Copy)]
-        struct St {
-            x: Vector3<f64>,
-            t: Vector3<f64>,
-            a: [f64; 4],
+/// Number of integrator steps of at most `step` over arc length `l` (at least one; bounded,
+/// so that a runaway length cannot hang the solver).
+fn step_count(l: f64, step: f64) -> usize {
+    ((l.abs() / step).ceil() as usize).clamp(1, 1_000_000)
+}
+
+/// Substep sequences of [`gbs_step`]: n = 2, 4, …, 2·`GBS_COLUMNS` midpoint substeps,
+/// extrapolated to order 2·`GBS_COLUMNS` = 8 (17 right-hand-side evaluations per step).
+const GBS_COLUMNS: usize = 4;
+
+/// One Gragg–Bulirsch–Stoer step of y′ = f(y) over `h` from `y0`: the modified midpoint rule
+/// (Euler start, no smoothing) with n = 2, 4, …, 2K substeps, whose error has an expansion in
+/// even powers of h/n for even n (Gragg 1965), extrapolated to h/n → 0 by Aitken–Neville
+/// (Hairer, Nørsett & Wanner, Solving ODEs I, II.9): order 2K. A fixed step count keeps the
+/// shot a smooth function of its inputs, which Newton's method on the path error needs.
+pub(crate) fn gbs_step<const N: usize>(
+    f: impl Fn(&[f64; N]) -> [f64; N],
+    y0: &[f64; N],
+    h: f64,
+) -> [f64; N] {
+    let f0 = f(y0);
+    // table[k] holds the extrapolation T(j, k) of the latest row j
+    let mut table = [[0.0; N]; GBS_COLUMNS];
+    for j in 0..GBS_COLUMNS {
+        let n = 2 * (j + 1);
+        let hs = h / n as f64;
+        let mut prev = *y0;
+        let mut z = *y0;
+        for i in 0..N {
+            z[i] += hs * f0[i];
         }
-        let rhs = |s: &St| -> St {
-            let (n, t, kn, k) = self.geodesic_terms(&s.x, &s.t);
-            St {
-                x: t,
-                t: -n * kn,
-                a: [s.a[1], -k * s.a[0], s.a[3], -k * s.a[2]],
+        for _ in 1..n {
+            let fz = f(&z);
+            for i in 0..N {
+                let next = prev[i] + 2.0 * hs * fz[i];
+                prev[i] = z[i];
+                z[i] = next;
             }
-        };
-        let axpy = |s: &St, h: f64, d: &St| St {
-            x: s.x + d.x * h,
-            t: s.t + d.t * h,
-            a: [
-                s.a[0] + h * d.a[0],
-                s.a[1] + h * d.a[1],
-                s.a[2] + h * d.a[2],
-                s.a[3] + h * d.a[3],
-            ],
-        };
-        // (bounded: a runaway length cannot hang the solver)
-        let nstep = ((l.abs() / step).ceil() as usize).clamp(1, 1_000_000);
-        let h = l / nstep as f64;
-        let mut s = St {
-            x: *p0,
-            t: *t0,
-            a: [1.0, 0.0, 0.0, 1.0],
-        };
-        for _ in 0..nstep {
-            let k1 = rhs(&s);
-            let k2 = rhs(&axpy(&s, 0.5 * h, &k1));
-            let k3 = rhs(&axpy(&s, 0.5 * h, &k2));
-            let k4 = rhs(&axpy(&s, h, &k3));
-            s.x += (k1.x + (k2.x + k3.x) * 2.0 + k4.x) * (h / 6.0);
-            s.t += (k1.t + (k2.t + k3.t) * 2.0 + k4.t) * (h / 6.0);
-            for i in 0..4 {
-                s.a[i] += (k1.a[i] + 2.0 * (k2.a[i] + k3.a[i]) + k4.a[i]) * (h / 6.0);
+        }
+        let mut cur = z;
+        for (k, row) in table.iter_mut().enumerate().take(j) {
+            // T(j, k + 1) = T(j, k) + (T(j, k) − T(j − 1, k))/((n_j/n_{j−k−1})² − 1)
+            let ratio = n as f64 / (2 * (j - k)) as f64;
+            let w = 1.0 / (ratio * ratio - 1.0);
+            for (ti, ci) in row.iter_mut().zip(cur.iter_mut()) {
+                let next = *ci + (*ci - *ti) * w;
+                *ti = *ci;
+                *ci = next;
             }
-            // project back onto the surface (one Newton step on f: the drift is O(h⁵)) and
-            // onto the unit tangent
-            let imp = self.implicit(&s.x);
-            s.x -= imp.grad * (imp.f / imp.grad.norm_squared());
-            let (_, t, _, _) = self.geodesic_terms(&s.x, &s.t);
-            s.t = t.normalize();
         }
-        Shot {
-            point: s.x,
-            tangent: s.t,
-            shift: (s.a[0], s.a[1]),
-            turn: (s.a[2], s.a[3]),
-        }
+        table[j] = cur;
+    }
+    table[GBS_COLUMNS - 1]
+}
+
+/// Torus geodesic reduced by Clairaut's relation: with v the tube angle, u the azimuth and
+/// r = R + a·cos v the distance from the axis, r²u′ = c (= r·sin ψ, ψ the angle from the
+/// meridian) is constant, so u is a quadrature u′ = c/r² and v obeys the one-degree-of-
+/// freedom a·v″ = −c² sin v/r³; the Jacobi fields obey a″ = −K a, K = cos v/(a·r). State
+/// (cos v, sin v, v′, u − u₀, a₁, a₁′, a₂, a₂′), cos v and sin v carried so that the
+/// right-hand side needs one division and no trigonometry; no projection (the state stays
+/// on the surface by construction), [`gbs_step`]s of at most `step`.
+fn torus_clairaut(
+    rr: f64,
+    a: f64,
+    p0: &Vector3<f64>,
+    t0: &Vector3<f64>,
+    l: f64,
+    step: f64,
+) -> Shot {
+    // start: azimuth and tube angle from the point, (u′, v′) from the tangent
+    let rho = (p0.x * p0.x + p0.y * p0.y).sqrt().max(1e-12 * rr);
+    let (cu, su) = (p0.x / rho, p0.y / rho);
+    let (d, z) = (rho - rr, p0.z);
+    let hv = (d * d + z * z).sqrt().max(1e-300);
+    let (cv, sv) = (d / hv, z / hv);
+    let (tu, tv) = (
+        -su * t0.x + cu * t0.y,
+        -sv * (cu * t0.x + su * t0.y) + cv * t0.z,
+    );
+    let tn = (tu * tu + tv * tv).sqrt().max(1e-300);
+    let c = (rr + a * cv) * tu / tn;
+    let rhs = |y: &[f64; 8]| {
+        let ir = 1.0 / (rr + a * y[0]);
+        let q = c * ir;
+        let k = y[0] * ir / a;
+        [
+            -y[1] * y[2],
+            y[0] * y[2],
+            -q * q * ir * y[1] / a,
+            q * ir,
+            y[5],
+            -k * y[4],
+            y[7],
+            -k * y[6],
+        ]
+    };
+    let nstep = step_count(l, step);
+    let h = l / nstep as f64;
+    let mut y = [cv, sv, tv / (tn * a), 0.0, 1.0, 0.0, 0.0, 1.0];
+    for _ in 0..nstep {
+        y = gbs_step(rhs, &y, h);
+        let s = 1.0 / (y[0] * y[0] + y[1] * y[1]).sqrt();
+        y[0] *= s;
+        y[1] *= s;
+    }
+    let (sd, cd) = y[3].sin_cos();
+    let (cu, su) = (cu * cd - su * sd, su * cd + cu * sd);
+    let (cv, sv) = (y[0], y[1]);
+    let r = rr + a * cv;
+    let e_u = Vector3::new(-su, cu, 0.0);
+    let e_v = Vector3::new(-sv * cu, -sv * su, cv);
+    Shot {
+        point: Vector3::new(r * cu, r * su, a * sv),
+        tangent: (e_u * (c / r) + e_v * (a * y[2])).normalize(),
+        shift: (y[4], y[5]),
+        turn: (y[6], y[7]),
     }
 }
 

@@ -421,7 +421,7 @@ fn path_error_jacobian_matches_perturbation() {
         }
         let a = Vector3::new(-4.0, 1.0, 0.5);
         let b = Vector3::new(6.0 * m as f64 + 3.0, -1.0, 0.3);
-        let mut ws = Workspace::new(m);
+        let mut ws = Workspace::new(m, m);
         let fill = |ws: &mut Workspace, cs: &[Contact]| {
             for k in 0..m {
                 ws.geo[k] = evaluate(&picks[k], &poses[k], &cs[k], step * picks[k].length_scale());
@@ -1691,4 +1691,203 @@ fn sphere_then_capsule_span_length_rate() {
         (rate - fd).abs() < 1e-6 * rate.abs().max(1.0),
         "rate {rate} vs fd {fd}"
     );
+}
+
+// ---- the geodesic integrators ----
+
+/// A random geodesic start on `surface`: point, unit tangent and length in [0.3, 3]
+/// (negative, backwards, for every third).
+fn random_shot_start(
+    rng: &mut Rng,
+    surface: &Surface,
+    i: usize,
+) -> (Vector3<f64>, Vector3<f64>, f64) {
+    let p = surface.project(&rng.vec(2.0));
+    let n = surface.normal(&p);
+    let t = rng.vec(1.0);
+    let t = (t - n * n.dot(&t)).normalize();
+    let l = rng.uniform(0.3, 3.0);
+    (p, t, if i % 3 == 2 { -l } else { l })
+}
+
+/// Largest difference of two shots' end points, tangents and Jacobi fields.
+fn shot_difference(a: &crate::surface::Shot, b: &crate::surface::Shot) -> f64 {
+    [
+        (a.point - b.point).amax(),
+        (a.tangent - b.tangent).amax(),
+        (a.shift.0 - b.shift.0).abs(),
+        (a.shift.1 - b.shift.1).abs(),
+        (a.turn.0 - b.turn.0).abs(),
+        (a.turn.1 - b.turn.1).abs(),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
+}
+
+/// The Gragg–Bulirsch–Stoer step is of order 8: on y′ = y (exact eʰ) halving the step
+/// divides the local error by about 2⁹ = 512; the band [300, 900] allows for the next term
+/// of the expansion, and both errors stay far above rounding (about 6e-9 and 1e-11).
+#[test]
+fn gbs_step_is_order_eight() {
+    let f = |y: &[f64; 1]| [y[0]];
+    let err = |h: f64| (crate::surface::gbs_step(f, &[1.0], h)[0] - h.exp()).abs();
+    let (e1, e2) = (err(0.5), err(0.25));
+    report("gbs local error h = 0.5", e1);
+    report("gbs local error h = 0.25", e2);
+    assert!(e1 < 1e-7 && e2 > 1e-13, "{e1:e} {e2:e}");
+    let ratio = e1 / e2;
+    assert!((300.0..900.0).contains(&ratio), "error ratio {ratio}");
+}
+
+/// The embedded-space integrator against closed forms: great circles on a sphere (the
+/// generic shape-operator terms) and on a round ellipsoid (the ellipsoid's terms): end point,
+/// tangent and Jacobi fields (cos, sin of s/R) within 1e-9 at the default step, on geodesics
+/// up to 3 m long over radius 0.9 (more than half a turn).
+#[test]
+fn embedded_integrator_matches_great_circles() {
+    let mut rng = Rng(23);
+    let r = 0.9;
+    let step = WrapSettings::default().integrator_step * r;
+    for surface in [
+        Surface::Sphere { radius: r },
+        Surface::Ellipsoid {
+            semi_axes: Vector3::new(r, r, r),
+        },
+    ] {
+        let mut worst: f64 = 0.0;
+        for i in 0..20 {
+            let (p, t, l) = random_shot_start(&mut rng, &surface, i);
+            let exact = Surface::Sphere { radius: r }.shoot(&p, &t, l, step);
+            let num = surface.integrate_embedded(&p, &t, l, step);
+            worst = worst.max(shot_difference(&exact, &num));
+        }
+        report(&format!("{surface:?} embedded vs great circle"), worst);
+        assert!(worst < 1e-9, "{surface:?}: {worst:e}");
+    }
+}
+
+/// The torus's Clairaut-reduced integrator (production) against the independent embedded
+/// integration (3-D geodesic equation with projection, a tenth of the step): end points,
+/// tangents and Jacobi fields agree within 1e-9 at the default step (measured 2e-10 and 4e-11)
+/// on geodesics up to 3 m long, forwards and backwards, over two tori.
+#[test]
+fn torus_clairaut_matches_embedded_integration() {
+    let mut rng = Rng(31);
+    for surface in [
+        Surface::Torus {
+            major_radius: 1.0,
+            minor_radius: 0.4,
+        },
+        Surface::Torus {
+            major_radius: 2.0,
+            minor_radius: 0.5,
+        },
+    ] {
+        let step = WrapSettings::default().integrator_step * surface.length_scale();
+        let mut worst: f64 = 0.0;
+        for i in 0..30 {
+            let (p, t, l) = random_shot_start(&mut rng, &surface, i);
+            let clairaut = surface.shoot(&p, &t, l, step);
+            let embedded = surface.integrate_embedded(&p, &t, l, 0.1 * step);
+            // the Clairaut end point is on the torus by construction
+            assert!(surface.value(&clairaut.point).abs() < 1e-12);
+            worst = worst.max(shot_difference(&clairaut, &embedded));
+        }
+        report(&format!("{surface:?} Clairaut vs embedded"), worst);
+        assert!(worst < 1e-9, "{surface:?}: {worst:e}");
+    }
+}
+
+/// The shot cache is keyed by the surface too: editing an obstacle's dimensions between
+/// solves with the same `WrapData` gives the same length as a fresh workspace (a stale
+/// cached geodesic would keep the old torus's), and an unchanged re-solve takes no
+/// iteration and returns the same length to the last bit.
+#[test]
+fn shot_cache_follows_the_surface() {
+    let mut path = single(Surface::Torus {
+        major_radius: 1.5,
+        minor_radius: 0.5,
+    });
+    let (p, q) = (Vector3::new(-3.0, 1.5, 0.3), Vector3::new(3.0, 1.6, -0.2));
+    let x = [SE3::new(
+        SO3::exp(&Vector3::new(0.1, 0.2, 0.0)),
+        Vector3::zeros(),
+    )];
+    let mut d = WrapData::new(&path);
+    let l0 = solve_path(&path, &mut d, &[p, q], &x, &general()).unwrap();
+    let again = solve_path(&path, &mut d, &[p, q], &x, &general()).unwrap();
+    assert!(again == l0 && d.iterations == 0, "{again} vs {l0}");
+    path.obstacles[0].surface = Surface::Torus {
+        major_radius: 1.5,
+        minor_radius: 0.55,
+    };
+    let l1 = solve_path(&path, &mut d, &[p, q], &x, &general()).unwrap();
+    let mut fresh = WrapData::new(&path);
+    let lf = solve_path(&path, &mut fresh, &[p, q], &x, &general()).unwrap();
+    assert!((l1 - l0).abs() > 1e-3, "{l1} vs {l0}");
+    assert!((l1 - lf).abs() < 1e-9, "{l1} vs fresh {lf}");
+}
+
+/// Warm-started solves (shot cache and first-order final Newton steps) against fresh solves
+/// (every geodesic integrated) along the bench's motion, 1e-4 m per call over 100 calls, on
+/// the ellipsoid and the torus: lengths within 1e-12 m (the length is stationary in the
+/// path error, so the two differ by rounding and the 1e-12 tolerance's second-order effect)
+/// and contact points within 1e-9 m (first order in the path error, which is ≤ 1e-12 on both
+/// sides, times lever arms of a few m).
+#[test]
+fn warm_solves_match_fresh_solves() {
+    for (surface, pose) in [
+        (
+            Surface::Ellipsoid {
+                semi_axes: Vector3::new(1.0, 0.8, 1.2),
+            },
+            SE3::identity(),
+        ),
+        (
+            Surface::Torus {
+                major_radius: 1.0,
+                minor_radius: 0.4,
+            },
+            SE3::new(
+                SO3::exp(&Vector3::new(0.0, 0.5 * PI, 0.0)),
+                Vector3::new(0.0, -1.0, 0.0),
+            ),
+        ),
+    ] {
+        let path = single(surface);
+        let p = [
+            Vector3::new(3.0, -0.1, 0.05),
+            Vector3::new(-3.0, 0.1, -0.06),
+        ];
+        let mut warm = WrapData::new(&path);
+        solve_path(&path, &mut warm, &p, &[pose], &general()).unwrap();
+        let (mut worst_len, mut worst_point): (f64, f64) = (0.0, 0.0);
+        let mut iterations = 0;
+        for k in 1..=100 {
+            let q = [p[0] + Vector3::new(0.0, 1e-4 * k as f64, 0.0), p[1]];
+            let lw = solve_path(&path, &mut warm, &q, &[pose], &general()).unwrap();
+            iterations += warm.iterations;
+            let mut fresh = WrapData::new(&path);
+            let lf = solve_path(&path, &mut fresh, &q, &[pose], &general()).unwrap();
+            worst_len = worst_len.max((lw - lf).abs());
+            let (cw, cf) = (&warm.contacts[0], &fresh.contacts[0]);
+            worst_point = worst_point
+                .max((cw.start - cf.start).norm())
+                .max((cw.end - cf.end).norm());
+        }
+        report(&format!("{surface:?} warm vs fresh length (m)"), worst_len);
+        report(
+            &format!("{surface:?} warm vs fresh contact points (m)"),
+            worst_point,
+        );
+        report(
+            &format!("{surface:?} warm iterations per call"),
+            iterations as f64 / 100.0,
+        );
+        assert!(worst_len < 1e-12, "{surface:?}: length {worst_len:e}");
+        assert!(
+            worst_point < 1e-9,
+            "{surface:?}: contact point {worst_point:e}"
+        );
+    }
 }
