@@ -10,7 +10,7 @@ use musculoskeletal::motion::Storage;
 use musculoskeletal::osim::ActuatorDescription;
 use musculoskeletal::static_optimization::{StaticOptimizationOptions, static_optimization};
 use musculoskeletal::tensions::{TensionAnalysis, TensionOptions, correlation};
-use musculoskeletal::tools::CoordinateMap;
+use musculoskeletal::tools::{CoordinateMap, CoordinateSpread};
 use musculoskeletal::{AppliedLoad, Model};
 use nalgebra::Vector3;
 use neuro::faer::Mat;
@@ -98,6 +98,8 @@ pub struct NeuromuscularResults {
     pub driven: Vec<String>,
     /// Held coordinates.
     pub held: Vec<String>,
+    /// Motion coordinates spread over several model coordinates.
+    pub spread: Vec<CoordinateSpread>,
     /// gait2392 subject01_walk1 with its force plates (contact validation).
     pub gait2392: TensionAnalysis,
     /// LP vs SO on the full-body model.
@@ -127,6 +129,8 @@ pub struct StudyConfig {
     pub model_key: String,
     /// Coordinates driving it.
     pub motion: PathBuf,
+    /// Motion coordinates shared among several model coordinates (applied before matching).
+    pub spread: Vec<CoordinateSpread>,
     /// Tension options (range, step).
     pub tension: TensionOptions,
     /// EMG envelopes and the channel → wires map (`None`: no EMG comparison).
@@ -155,6 +159,7 @@ impl StudyConfig {
             model: a.join("opensim/fullbody/cyclistFullBodyMuscle.osim"),
             model_key: "fullbody".into(),
             motion: a.join("opensim/walk3d/coordinates.sto"),
+            spread: lumbar_spread(),
             tension: TensionOptions::default(),
             emg: Some((
                 a.join("opensim/walk3d/electromyography.sto"),
@@ -203,6 +208,7 @@ impl StudyConfig {
             model,
             model_key: "gait2392".into(),
             motion,
+            spread: Vec::new(),
             tension: TensionOptions {
                 time_range: Some((0.6, 1.4)),
                 ..TensionOptions::default()
@@ -230,6 +236,53 @@ impl StudyConfig {
             so_step: 5,
         }
     }
+}
+
+/// walk3d's single lumbar joint (pelvis → torso: extension, bending, rotation) spread evenly
+/// over the full-body model's five lumbar joints L1/L2 … L5/S1. Both models turn these
+/// coordinates about the joint frame's z (flexion–extension), x (lateral bending) and y (axial
+/// rotation) axes with the same signs; the lumbar joint frames are tilted in the sagittal
+/// plane by the lordosis, so the bending and rotation shares are approximate. Even shares are
+/// an assumption (the model ships without the lumbar-rhythm couplers of the spine models it
+/// derives from) that keeps the total flexion angle; the thoracic joints stay held.
+fn lumbar_spread() -> Vec<CoordinateSpread> {
+    let levels = ["L1_L2", "L2_L3", "L3_L4", "L4_L5", "L5_S1"];
+    [
+        ("lumbar_extension", "FE"),
+        ("lumbar_bending", "LB"),
+        ("lumbar_rotation", "AR"),
+    ]
+    .into_iter()
+    .map(|(source, axis)| CoordinateSpread {
+        source: source.into(),
+        targets: levels
+            .iter()
+            .map(|l| (format!("{l}_{axis}"), 1.0 / levels.len() as f64))
+            .collect(),
+    })
+    .collect()
+}
+
+/// " (… spread over …)" for the report, or nothing.
+fn spread_text(spread: &[CoordinateSpread]) -> String {
+    if spread.is_empty() {
+        return String::new();
+    }
+    let parts: Vec<String> = spread
+        .iter()
+        .map(|s| {
+            let targets: Vec<String> = s
+                .targets
+                .iter()
+                .map(|(t, w)| format!("{w:.2} × {t}"))
+                .collect();
+            format!("{} → {}", s.source, targets.join(" + "))
+        })
+        .collect();
+    format!(
+        ", with motion coordinates spread over several model coordinates ({})",
+        parts.join("; ")
+    )
 }
 
 /// gait2392 subject01_walk1: model, coordinates, force plates.
@@ -265,8 +318,8 @@ pub fn run_with(config: &StudyConfig, out: &Path, quiet: bool) -> Result<Neuromu
 
     // 1. the model, the kinematics, tensions
     let (model_path, motion_path) = (&config.model, &config.motion);
-    let model = Model::import(model_path)?;
-    let motion = Storage::from_file(motion_path)?;
+    let model = crate::cli::import_model(&model_path)?;
+    let motion = CoordinateSpread::apply(&config.spread, &Storage::from_file(motion_path)?)?;
     let map = CoordinateMap::new(&model, &motion)?;
     let driven: Vec<String> = model
         .coordinates()
@@ -302,7 +355,7 @@ pub fn run_with(config: &StudyConfig, out: &Path, quiet: bool) -> Result<Neuromu
 
     // 2. contact QP against force plates (gait2392 subject01_walk1)
     let (gm, gc, gl) = &config.contact_validation;
-    let gait_model = Model::import(gm)?;
+    let gait_model = crate::cli::import_model(&gm)?;
     let gait_motion = Storage::from_file(gc)?;
     let mut gait_inputs = TensionInputs::new(gm.clone(), gc.clone(), out.to_path_buf());
     gait_inputs.external_loads = Some(gl.clone());
@@ -363,8 +416,16 @@ pub fn run_with(config: &StudyConfig, out: &Path, quiet: bool) -> Result<Neuromu
     })?;
     lap("patellar reflex", &mut timings);
     say(format!(
-        "neuromuscular: patellar reflex from {:.1}°: peak extension {:.1}° at {:.3} s",
-        reflex.initial_knee_deg, reflex.peak_extension_deg, reflex.peak_time
+        "neuromuscular: patellar reflex from {:.1}°: extends by up to {:.1}° (to {:.1}°) at {:.3} s",
+        reflex.initial_knee_deg,
+        reflex.peak_extension_deg,
+        reflex.initial_knee_deg
+            + if reflex.knee_flexion_positive {
+                -1.0
+            } else {
+                1.0
+            } * reflex.peak_extension_deg,
+        reflex.peak_time
     ));
 
     let results = NeuromuscularResults {
@@ -378,6 +439,7 @@ pub fn run_with(config: &StudyConfig, out: &Path, quiet: bool) -> Result<Neuromu
         tensions,
         driven,
         held: map.missing.clone(),
+        spread: config.spread.clone(),
         gait2392,
         so,
         emg,
@@ -648,7 +710,7 @@ pub fn report_section(r: &NeuromuscularResults) -> Result<HtmlSection> {
     );
     let t = &r.tensions;
     sec.paragraph(&format!(
-        "The OpenSim model `{}` ({} wires; {}) driven by the coordinates of {} ({} frames, {:.2}–{:.2} s), matched by name: {} driven, {} held at the model's defaults ({}). Per frame: inverse dynamics (RNEA) of the 6 Hz-filtered, GCV-splined coordinates; ground contact forces by the QP on the six pelvis rows over the foot-marker points that are down; tensions by the relaxed LP (a_s = 10⁴ per N·m, a_f = 1 per N, f* = 0, a_m = 0.5 per N, Hill bounds f_max(l, v) at full activation capped at 3 F₀) with equalisation inside the model's {} muscle groups ({} group(s) of groups left out: {}).",
+        "The OpenSim model `{}` ({} wires; {}) driven by the coordinates of {} ({} frames, {:.2}–{:.2} s), matched by name{}: {} driven, {} held at the model's defaults ({}). Per frame: inverse dynamics (RNEA) of the 6 Hz-filtered, GCV-splined coordinates; ground contact forces by the QP on the six pelvis rows over the foot-marker points that are down; tensions by the relaxed LP (a_s = 10⁴ per N·m, a_f = 1 per N, f* = 0, a_m = 0.5 per N, Hill bounds f_max(l, v) at full activation capped at 3 F₀) with equalisation inside the model's {} muscle groups ({} group(s) of groups left out: {}).",
         escape(&r.model.0),
         t.tensions.ncol(),
         escape(&file_name(&r.model.1)),
@@ -656,6 +718,7 @@ pub fn report_section(r: &NeuromuscularResults) -> Result<HtmlSection> {
         t.tensions.nrow(),
         t.tensions.time().first().copied().unwrap_or(0.0),
         t.tensions.time().last().copied().unwrap_or(0.0),
+        escape(&spread_text(&r.spread)),
         r.driven.len(),
         r.held.len(),
         escape(&r.held.join(", ")),
