@@ -7,9 +7,12 @@
 //! The loops sum the results so nothing is optimised away; before timing, the bench asserts
 //! that all 1000 equilibria converge and all 1000 rigid-tendon forces evaluate.
 //!
-//! Beside each per-muscle loop, the same 1000 muscles and states through the batch API
-//! ([`MuscleSet`]): cold-start equilibria, warm-started equilibria (from the solution of the
-//! previous 10 ms step, l_MT − v_MT·0.01 s) and rigid-tendon forces. `muscle/floor` times
+//! Beside each per-muscle loop (cold- and warm-started equilibria, rigid-tendon forces), the
+//! same 1000 muscles and states through the batch API ([`MuscleSet`]): cold-start
+//! equilibria, warm-started equilibria (from the solution of the previous 10 ms step,
+//! l_MT − v_MT·0.01 s) and rigid-tendon forces. The per-muscle loops are what the batch ran
+//! before its De Groote lane kernels, so their ratio to the batch figures is the speed-up,
+//! measured in one session. `muscle/floor` times
 //! the transcendental functions alone (4 exp + 1 ln per muscle, the minimum of a De Groote
 //! rigid-tendon force), the floor under the rigid-tendon figure.
 
@@ -74,6 +77,38 @@ fn bench_family(c: &mut Criterion, label: &str, curves: &CurveFamily) {
             black_box(sum)
         });
     });
+    // the per-muscle warm start from the previous 10 ms step's solution (what the batch's
+    // `equilibria_from` ran before the De Groote lanes)
+    let settings = EquilibriumSettings::default();
+    let previous: Vec<Equilibrium> = muscles
+        .iter()
+        .zip(&states)
+        .map(|(m, s)| {
+            m.equilibrium(s[0] - 0.01 * s[1], s[1], s[2])
+                .expect("previous step")
+        })
+        .collect();
+    c.bench_function(
+        &format!("muscle/{label}/equilibrium_compliant_warm_1000"),
+        |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for ((m, s), p) in muscles.iter().zip(&states).zip(&previous) {
+                    let guess = (s[0] - p.tendon_length).hypot(m.fiber_width());
+                    if let Ok(eq) = m.equilibrium_from(
+                        black_box(s[0]),
+                        black_box(s[1]),
+                        black_box(s[2]),
+                        guess,
+                        &settings,
+                    ) {
+                        sum += eq.tendon_force;
+                    }
+                }
+                black_box(sum)
+            });
+        },
+    );
     let rigid: Vec<Musculotendon> = muscles
         .iter()
         .cloned()

@@ -13,7 +13,10 @@
 //!   ([`Musculotendon::equilibrium`]).
 //! * [`MuscleSet`]: the batch API — many validated muscles evaluated in one call into
 //!   caller-owned slices (rigid-tendon forces, affine maps, maximum tensions, equilibria
-//!   from a cold or a warm start), no allocation and no re-validation per call.
+//!   from a cold or a warm start), no allocation and no re-validation per call; De Groote
+//!   muscles are stored as a structure of arrays and evaluated four at a time (vectorised
+//!   exp/ln, lane-parallel Newton iteration), agreeing with the per-muscle functions to
+//!   rounding.
 //! * Activation dynamics ([`ActivationDynamics`]): first order with activation-dependent
 //!   time constants ([`FirstOrderActivation`]) and De Groote's tanh-smoothed form
 //!   ([`DeGrooteActivation`]).
@@ -50,11 +53,13 @@
 //! ```
 
 pub mod activation;
+mod batch;
 pub mod bezier;
 pub mod curves;
 pub mod degroote;
 pub mod equilibrium;
 pub mod error;
+mod lanes;
 pub mod millard;
 pub mod musculotendon;
 pub mod params;
