@@ -9,7 +9,7 @@ use crate::error::Result;
 
 /// `sinew analyze`: lengths and moment arms over a motion.
 pub fn analyze(model_path: &Path, coordinates: &Path, out: &Path, quiet: bool) -> Result<()> {
-    let model = crate::cli::import_model(&model_path)?;
+    let model = crate::cli::import_model(model_path)?;
     let motion = Storage::from_file(coordinates)?;
     let bar = progress(quiet, "analyze");
     let result = musculoskeletal::tools::analyze(&model, &motion, &|f| {
@@ -44,7 +44,7 @@ pub fn id(
     out: &Path,
     quiet: bool,
 ) -> Result<()> {
-    let model = crate::cli::import_model(&model_path)?;
+    let model = crate::cli::import_model(model_path)?;
     let motion = Storage::from_file(coordinates)?;
     let loads = crate::loads::LoadSource::new(&model, external_loads)?;
     let bar = progress(quiet, "inverse dyn.");

@@ -351,6 +351,9 @@ fn root_coordinates(model: &Model) -> Vec<usize> {
     Vec::new()
 }
 
+/// Resolved equalisation groups: (group name, wire indices) per group, and the names skipped.
+pub type ResolvedGroups = (Vec<(String, Vec<usize>)>, Vec<String>);
+
 /// The equalisation groups of `source` as indices into `wires` (model muscle indices): members
 /// sorted and deduplicated, groups of fewer than two wires skipped, and — for the model's own
 /// ObjectGroups — a group made only of smaller groups skipped too (a group of groups).
@@ -361,7 +364,7 @@ pub fn resolve_groups(
     model: &Model,
     wires: &[usize],
     source: &GroupSource,
-) -> Result<(Vec<(String, Vec<usize>)>, Vec<String>)> {
+) -> Result<ResolvedGroups> {
     let index = |name: &str| {
         wires
             .iter()

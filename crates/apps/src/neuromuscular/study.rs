@@ -318,7 +318,7 @@ pub fn run_with(config: &StudyConfig, out: &Path, quiet: bool) -> Result<Neuromu
 
     // 1. the model, the kinematics, tensions
     let (model_path, motion_path) = (&config.model, &config.motion);
-    let model = crate::cli::import_model(&model_path)?;
+    let model = crate::cli::import_model(model_path)?;
     let motion = CoordinateSpread::apply(&config.spread, &Storage::from_file(motion_path)?)?;
     let map = CoordinateMap::new(&model, &motion)?;
     let driven: Vec<String> = model
@@ -355,7 +355,7 @@ pub fn run_with(config: &StudyConfig, out: &Path, quiet: bool) -> Result<Neuromu
 
     // 2. contact QP against force plates (gait2392 subject01_walk1)
     let (gm, gc, gl) = &config.contact_validation;
-    let gait_model = crate::cli::import_model(&gm)?;
+    let gait_model = crate::cli::import_model(gm)?;
     let gait_motion = Storage::from_file(gc)?;
     let mut gait_inputs = TensionInputs::new(gm.clone(), gc.clone(), out.to_path_buf());
     gait_inputs.external_loads = Some(gl.clone());
