@@ -8,6 +8,10 @@
 //! * `andrews_bdf_0.03s`: Andrews' squeezing mechanism (7 bodies, 21 coordinates, 20
 //!   constraints; Bari test set) to t = 0.03 s with BDF at rtol = atol = ANDREWS_TOL, the
 //!   tolerance at which `crates/flexbody/tests/andrews.rs` measures ≥ 8 digits in every angle.
+//! * `crank_bdf_0.1s`: Simeon's flexible slider-crank (Bari test set `crank`, the test set's
+//!   own 7-coordinate modal model, 3 constraints) to t = 0.1 s with BDF at rtol = CRANK_RTOL,
+//!   atol = CRANK_ATOL, the tolerances at which `crates/flexbody/tests/crank.rs` measures
+//!   ≥ 6 digits in y₁…y₇ against the test set's reference.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -15,6 +19,8 @@ use flexbody::*;
 use std::hint::black_box;
 
 const ANDREWS_TOL: f64 = 1e-10;
+const CRANK_RTOL: f64 = 1e-10;
+const CRANK_ATOL: f64 = 1e-14;
 
 const PENDULUM: &str = include_str!("../assets/reference/flexbody/flexible_pendulum.model.json");
 
@@ -68,6 +74,14 @@ fn benches(c: &mut Criterion) {
     bdf.output_every = usize::MAX;
     g.bench_function("andrews_bdf_0.03s", |b| {
         b.iter(|| black_box(simulate(&andrews, &bdf, &s0, 0.03).expect("simulate")))
+    });
+    let crank = flexbody::benchmarks::crank::ModalSliderCrank::test_set();
+    let c0 = crank.initial_state().expect("consistent");
+    let mut bdf = Bdf::new(CRANK_RTOL, CRANK_ATOL);
+    bdf.output_every = usize::MAX;
+    bdf.max_steps = 1_000_000;
+    g.bench_function("crank_bdf_0.1s", |b| {
+        b.iter(|| black_box(bdf.integrate_system(&crank, &c0, 0.1).expect("integrate")))
     });
     g.finish();
 }

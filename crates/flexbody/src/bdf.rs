@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::FlexError;
 use crate::integrator::{Scheme, Solution, State, Stats, check_finite, sample};
-use crate::system::{Data, Model};
+use crate::system::{Data, MechanicalSystem, Model};
 
 /// Highest BDF order (BDF6 and up are not zero-stable).
 const MAX_ORDER: usize = 5;
@@ -63,7 +63,14 @@ pub struct Bdf {
     /// Accepted steps allowed before [`FlexError::StepLimit`]. Default: 100 000.
     pub max_steps: usize,
     /// Store every n-th accepted step (the last one is always stored). Default: 1.
+    /// Ignored when `output_times` is given.
     pub output_every: usize,
+    /// Output times (s), increasing, within [t₀, t_end]: when non-empty the solution holds the
+    /// initial state and the state at each of these times, from the BDF interpolating
+    /// polynomial of the step that covers it (DASSL's DDATRP), plus the final state — so one
+    /// run gives a history on a fixed grid without restarts. Default: empty.
+    #[serde(default)]
+    pub output_times: Vec<f64>,
 }
 
 impl Default for Bdf {
@@ -77,6 +84,7 @@ impl Default for Bdf {
             min_step: 1e-14,
             max_steps: 100_000,
             output_every: 1,
+            output_times: Vec::new(),
         }
     }
 }
@@ -133,8 +141,23 @@ impl Bdf {
     }
 }
 
-impl Scheme for Bdf {
-    fn integrate(&self, model: &Model, initial: &State, t_end: f64) -> Result<Solution, FlexError> {
+impl Bdf {
+    /// Integrates any [`MechanicalSystem`] from a consistent `initial` state (q, v, q̈, λ at
+    /// t₀; `initial.a` is unused) to `t_end`: the [`Scheme`] implementation for a [`Model`],
+    /// and the entry point for systems in their own coordinates (the test-set benchmarks in
+    /// [`crate::benchmarks`]).
+    ///
+    /// # Errors
+    /// [`FlexError::InvalidSetting`], [`FlexError::DimensionMismatch`] for an initial state
+    /// of the wrong size, and the run's failures with the time reached:
+    /// [`FlexError::StepLimit`], [`FlexError::StepSizeUnderflow`],
+    /// [`FlexError::NewtonFailure`], [`FlexError::SingularMatrix`], [`FlexError::NonFinite`].
+    pub fn integrate_system<S: MechanicalSystem + ?Sized>(
+        &self,
+        system: &S,
+        initial: &State,
+        t_end: f64,
+    ) -> Result<Solution, FlexError> {
         self.validate()?;
         if !(t_end.is_finite() && t_end >= initial.t) {
             return Err(FlexError::InvalidSetting {
@@ -143,8 +166,31 @@ impl Scheme for Bdf {
                 reason: "must be finite and >= the initial time",
             });
         }
-        let mut run = BdfRun::new(model, self, initial, t_end)?;
+        let times = &self.output_times;
+        if let Some(w) = times
+            .windows(2)
+            .find(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
+            return Err(FlexError::InvalidSetting {
+                name: "output_times",
+                value: w[1],
+                reason: "must be strictly increasing",
+            });
+        }
+        if let Some(&t) = times
+            .iter()
+            .find(|&&t| !(t.is_finite() && t >= initial.t && t <= t_end))
+        {
+            return Err(FlexError::InvalidSetting {
+                name: "output_times",
+                value: t,
+                reason: "must lie within [initial time, t_end]",
+            });
+        }
+        let mut run = BdfRun::new(system, self, initial, t_end)?;
         let mut samples = vec![run.sample()];
+        // output times at the initial time are the initial sample
+        let mut next = times.partition_point(|&t| t <= initial.t);
         while run.t < t_end {
             if run.stats.steps >= self.max_steps {
                 return Err(FlexError::StepLimit {
@@ -154,8 +200,19 @@ impl Scheme for Bdf {
                 });
             }
             run.step(t_end)?;
-            if run.stats.steps % self.output_every == 0 || run.t >= t_end {
+            if times.is_empty() {
+                if run.stats.steps % self.output_every == 0 || run.t >= t_end {
+                    samples.push(run.sample());
+                }
+                continue;
+            }
+            while next < times.len() && times[next] < run.t {
+                samples.push(run.interpolated_sample(times[next]));
+                next += 1;
+            }
+            if run.t >= t_end || (next < times.len() && times[next] == run.t) {
                 samples.push(run.sample());
+                next += usize::from(next < times.len() && times[next] == run.t);
             }
         }
         Ok(Solution {
@@ -165,17 +222,23 @@ impl Scheme for Bdf {
     }
 }
 
+impl Scheme for Bdf {
+    fn integrate(&self, model: &Model, initial: &State, t_end: f64) -> Result<Solution, FlexError> {
+        self.integrate_system(model, initial, t_end)
+    }
+}
+
 /// `G(t, y, ẏ)` of the GGL form into `out`: rows [q̇ − v + C_qᵀμ; M v̇ − Q + C_qᵀλ; C;
 /// C_q v + C_t]. Leaves M, Q, C, C_q at y in `data`.
-fn residual(
-    model: &Model,
+fn residual<S: MechanicalSystem + ?Sized>(
+    model: &S,
     data: &mut Data,
     t: f64,
     y: &DVector<f64>,
     yp: &DVector<f64>,
     out: &mut DVector<f64>,
 ) {
-    let (n, nc) = (model.nq, model.nc);
+    let (n, nc) = (model.coordinate_count(), model.constraint_count());
     let q = &y.as_slice()[..n];
     let v = &y.as_slice()[n..2 * n];
     model.mass_matrix(q, data);
@@ -212,8 +275,11 @@ enum Failure {
 }
 
 /// One run: DASSL's DDASTP state (1-based arrays as in the Fortran, index 0 unused).
-struct BdfRun<'m> {
-    model: &'m Model,
+struct BdfRun<'m, S: MechanicalSystem + ?Sized> {
+    model: &'m S,
+    /// nq and nc of the system.
+    nq: usize,
+    nc: usize,
     settings: Bdf,
     data: Data,
     /// Differential components (2 nq) of the error test and Newton norm.
@@ -252,9 +318,9 @@ struct BdfRun<'m> {
     stats: Stats,
 }
 
-impl<'m> BdfRun<'m> {
-    fn new(model: &'m Model, settings: &Bdf, s: &State, t_end: f64) -> Result<Self, FlexError> {
-        let (n, nc) = (model.nq, model.nc);
+impl<'m, S: MechanicalSystem + ?Sized> BdfRun<'m, S> {
+    fn new(model: &'m S, settings: &Bdf, s: &State, t_end: f64) -> Result<Self, FlexError> {
+        let (n, nc) = (model.coordinate_count(), model.constraint_count());
         let len = 2 * n + 2 * nc;
         if s.q.len() != n || s.v.len() != n || s.qdd.len() != n || s.lambda.len() != nc {
             return Err(FlexError::DimensionMismatch {
@@ -272,8 +338,10 @@ impl<'m> BdfRun<'m> {
         yp.rows_mut(n, n).copy_from(&s.qdd);
         let mut run = Self {
             model,
+            nq: n,
+            nc,
             settings: settings.clone(),
-            data: Data::new(model),
+            data: model.workspace(),
             nd: 2 * n,
             t: s.t,
             h: 0.0,
@@ -333,11 +401,31 @@ impl<'m> BdfRun<'m> {
     }
 
     fn sample(&mut self) -> crate::integrator::Sample {
-        let (n, nc) = (self.model.nq, self.model.nc);
+        let (n, nc) = (self.nq, self.nc);
         let q = self.y.rows(0, n).into_owned();
         let v = self.y.rows(n, n).into_owned();
         let lambda = self.y.rows(2 * n, nc).into_owned();
         sample(self.model, &mut self.data, self.t, &q, &v, &lambda)
+    }
+
+    /// The output sample at `tout` ≤ t from the interpolating polynomial of the last step
+    /// (DASSL's DDATRP: y(tout) = Σⱼ cⱼ φⱼ with c₁ = 1, cⱼ₊₁ = cⱼ (tout − t + ψⱼ₋₁)/ψⱼ,
+    /// ψ₀ = 0, over the k + 1 differences of the order k just used).
+    fn interpolated_sample(&mut self, tout: f64) -> crate::integrator::Sample {
+        let (n, nc) = (self.nq, self.nc);
+        let dt = tout - self.t;
+        let mut y = self.phi[1].clone();
+        let mut c = 1.0;
+        let mut gamma = dt / self.psi[1];
+        for j in 2..=self.kold + 1 {
+            c *= gamma;
+            gamma = (dt + self.psi[j - 1]) / self.psi[j];
+            y.axpy(c, &self.phi[j], 1.0);
+        }
+        let q = y.rows(0, n).into_owned();
+        let v = y.rows(n, n).into_owned();
+        let lambda = y.rows(2 * n, nc).into_owned();
+        sample(self.model, &mut self.data, tout, &q, &v, &lambda)
     }
 
     /// Weighted root-mean-square norm over the differential components (DASSL's DDANRM).
@@ -348,14 +436,27 @@ impl<'m> BdfRun<'m> {
 
     /// ∂G/∂y + cⱼ ∂G/∂ẏ at (t, y, ẏ), factorized. `res0` holds G there.
     fn build_matrix(&mut self) -> Result<(), Failure> {
-        let (n, nc) = (self.model.nq, self.model.nc);
+        let (n, nc) = (self.nq, self.nc);
         let len = 2 * n + 2 * nc;
         let model = self.model;
         self.jac.fill(0.0);
         let sq = f64::EPSILON.sqrt();
+        // Floor of the increments: 100 ε of the largest coordinate (velocity) of the block.
+        // DASSL's √ε·max(|y|, |h ẏ|, wt) alone gives 1e-17 for a small elastic coordinate
+        // under a 1e-9 weight, while the residual rows it enters (joint positions ~0.1 m,
+        // velocity constraints ~10 m/s) carry round-off ~ε·0.1: the difference column is
+        // then noise and Newton diverges (seen on the FE slider-crank at atol = 1e-9). With
+        // the floor the round-off part of each column stays below 1 %, which modified Newton
+        // tolerates; the floor is below DASSL's increment for every coordinate that is not
+        // far smaller than the largest one, so those columns are unchanged.
+        let floor = |block: std::ops::Range<usize>| {
+            100.0 * f64::EPSILON * self.y.rows(block.start, block.len()).amax()
+        };
+        let floors = [floor(0..n), floor(n..2 * n)];
         for j in 0..2 * n {
             let yj = self.y[j];
             let del = sq * yj.abs().max((self.h * self.yp[j]).abs()).max(self.wt[j]);
+            let del = del.max(floors[j / n]);
             let del = (yj + del) - yj;
             self.y[j] = yj + del;
             residual(
@@ -595,7 +696,7 @@ impl<'m> BdfRun<'m> {
                 Err(_) => false,
             };
             if accepted {
-                let n = self.model.nq;
+                let n = self.nq;
                 let y = self.y.as_slice();
                 check_finite(self.model, self.t, &y[..n], &y[n..2 * n])?;
                 self.accept(k, knew, est, terk, terkm1, erkm1);

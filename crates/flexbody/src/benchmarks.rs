@@ -4,6 +4,11 @@
 //! * [`andrews`]: Andrews' squeezing mechanism (Giles 1978; Manning 1981; Hairer & Wanner,
 //!   *Solving ODEs II*, §VII.7; Bari IVP test set problem `andrews`) — 7 rigid bodies, 10
 //!   revolute joints (three closed loops), a constant drive torque and a spring, no gravity.
+//! * [`crank`]: Simeon's flexible slider-crank (Bari IVP test set problem `crank`) — the test
+//!   set's modal model in its own coordinates (a [`MechanicalSystem`](crate::MechanicalSystem)
+//!   run by [`Bdf`](crate::Bdf)) and the same mechanism with our FE Timoshenko rod.
+
+pub mod crank;
 
 use crate::model::{
     Body, Constraint, ConstraintKind, Force, ForceKind, Marker, ModelDescription, RigidBody,

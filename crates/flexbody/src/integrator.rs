@@ -19,7 +19,7 @@ use nalgebra::{DMatrix, DVector, Dyn, LU};
 use serde::{Deserialize, Serialize};
 
 use crate::error::FlexError;
-use crate::system::{Data, Energy, Model};
+use crate::system::{Data, Energy, MechanicalSystem, Model, check_constraint_rank};
 
 /// Generalized-α settings (plain fields with defaults).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -180,13 +180,13 @@ fn lu_solve(
 /// [`FlexError::RedundantConstraints`] when C_q is rank deficient,
 /// [`FlexError::AssemblyFailed`] when the positions cannot be assembled,
 /// [`FlexError::SingularMatrix`] when the augmented mass matrix is singular.
-pub fn consistent_state(
-    model: &Model,
+pub fn consistent_state<S: MechanicalSystem + ?Sized>(
+    model: &S,
     q: &DVector<f64>,
     v: &DVector<f64>,
     t: f64,
 ) -> Result<State, FlexError> {
-    let (n, nc) = (model.nq, model.nc);
+    let (n, nc) = (model.coordinate_count(), model.constraint_count());
     if q.len() != n || v.len() != n {
         return Err(FlexError::DimensionMismatch {
             what: "initial q or v",
@@ -194,11 +194,11 @@ pub fn consistent_state(
             expected: n,
         });
     }
-    let mut data = Data::new(model);
+    let mut data = model.workspace();
     let mut q = q.clone();
     let mut v = v.clone();
     if nc > 0 {
-        model.check_constraint_rank(q.as_slice(), &mut data)?;
+        check_constraint_rank(model, q.as_slice(), &mut data)?;
         let mut iterations = 0;
         loop {
             model.constraints(q.as_slice(), t, &mut data);
@@ -210,7 +210,7 @@ pub fn consistent_state(
             if iterations >= 50 || !res.is_finite() {
                 let row = data.constraints.iamax();
                 return Err(FlexError::AssemblyFailed {
-                    constraint: model.constraint_of_row(row).0.to_string(),
+                    constraint: model.constraint_label(row).0,
                     residual: res,
                     iterations,
                 });
@@ -223,7 +223,7 @@ pub fn consistent_state(
             q -= jac.transpose() * y;
             iterations += 1;
         }
-        model.check_constraint_rank(q.as_slice(), &mut data)?;
+        check_constraint_rank(model, q.as_slice(), &mut data)?;
         model.constraint_jacobian(q.as_slice(), &mut data);
         let jac = data.jacobian.clone();
         let mut y = &jac * &v + &data.constraints_t;
@@ -249,32 +249,33 @@ pub fn consistent_state(
 /// # Errors
 /// [`FlexError::DimensionMismatch`] for wrong lengths, [`FlexError::SingularMatrix`] when
 /// the augmented matrix is singular (redundant constraints or a singular configuration).
-pub fn constrained_accelerations(
-    model: &Model,
+pub fn constrained_accelerations<S: MechanicalSystem + ?Sized>(
+    model: &S,
     data: &mut Data,
     q: &DVector<f64>,
     v: &DVector<f64>,
     t: f64,
 ) -> Result<(DVector<f64>, DVector<f64>), FlexError> {
-    if q.len() != model.nq || v.len() != model.nq {
+    let n = model.coordinate_count();
+    if q.len() != n || v.len() != n || data.forces.len() != n {
         return Err(FlexError::DimensionMismatch {
-            what: "constrained_accelerations q or v",
-            got: q.len().min(v.len()),
-            expected: model.nq,
+            what: "constrained_accelerations q, v or workspace",
+            got: q.len().min(v.len()).min(data.forces.len()),
+            expected: n,
         });
     }
     consistent_accelerations(model, data, q, v, t)
 }
 
 /// Solves `[M C_qᵀ; C_q 0][q̈; λ] = [Q; γ]` at (q, v, t).
-fn consistent_accelerations(
-    model: &Model,
+fn consistent_accelerations<S: MechanicalSystem + ?Sized>(
+    model: &S,
     data: &mut Data,
     q: &DVector<f64>,
     v: &DVector<f64>,
     t: f64,
 ) -> Result<(DVector<f64>, DVector<f64>), FlexError> {
-    let (n, nc) = (model.nq, model.nc);
+    let (n, nc) = (model.coordinate_count(), model.constraint_count());
     model.mass_matrix(q.as_slice(), data);
     model.generalized_forces(q.as_slice(), v.as_slice(), t, data);
     let mut aug = DMatrix::zeros(n + nc, n + nc);
@@ -282,7 +283,7 @@ fn consistent_accelerations(
     let mut rhs = DVector::zeros(n + nc);
     rhs.rows_mut(0, n).copy_from(&data.forces);
     if nc > 0 {
-        let gamma = constraint_gamma(model, data, q, v, t);
+        let gamma = model.constraint_gamma(q, v, t, data);
         model.constraint_jacobian(q.as_slice(), data);
         aug.view_mut((n, 0), (nc, n)).copy_from(&data.jacobian);
         aug.view_mut((0, n), (n, nc))
@@ -296,28 +297,6 @@ fn consistent_accelerations(
         "augmented mass matrix [M C_qᵀ; C_q 0]",
     )?;
     Ok((rhs.rows(0, n).into_owned(), rhs.rows(n, nc).into_owned()))
-}
-
-/// γ = −(C_q q̇)_q q̇ − C_tt: the convective part from central differences of C_q q̇ along
-/// q̇ (at fixed t), C_tt analytic (C_qt = 0 for every constraint kind). Keeping the time
-/// derivative analytic matters where a prescribed function's jerk jumps (the start and end
-/// of a table), which a difference in t would smear.
-fn constraint_gamma(
-    model: &Model,
-    data: &mut Data,
-    q: &DVector<f64>,
-    v: &DVector<f64>,
-    t: f64,
-) -> DVector<f64> {
-    let eps = 1e-6 / (1.0 + v.amax());
-    let mut cdot = |s: f64| {
-        let qs = q + v * s;
-        model.constraint_jacobian(qs.as_slice(), data);
-        &data.jacobian * v
-    };
-    let convective = (cdot(eps) - cdot(-eps)) / (2.0 * eps);
-    model.constraints(q.as_slice(), t, data);
-    -convective - &data.constraints_tt
 }
 
 /// Reusable generalized-α stepper (workspace sized once).
@@ -649,8 +628,8 @@ impl<'m> Integrator<'m> {
 
 /// The output sample of (t, q, v, λ) with its energy and constraint-drift monitors (shared
 /// by every [`Scheme`]).
-pub(crate) fn sample(
-    model: &Model,
+pub(crate) fn sample<S: MechanicalSystem + ?Sized>(
+    model: &S,
     d: &mut Data,
     t: f64,
     q: &DVector<f64>,
@@ -659,7 +638,7 @@ pub(crate) fn sample(
 ) -> Sample {
     let energy = model.energy(q.as_slice(), v.as_slice(), d);
     let (mut pos, mut vel) = (0.0, 0.0);
-    if model.nc > 0 {
+    if model.constraint_count() > 0 {
         model.constraints(q.as_slice(), t, d);
         model.constraint_jacobian(q.as_slice(), d);
         pos = d.constraints.amax();
@@ -677,15 +656,17 @@ pub(crate) fn sample(
 }
 
 /// [`FlexError::NonFinite`] naming the body of the first non-finite coordinate or velocity.
-pub(crate) fn check_finite(model: &Model, t: f64, q: &[f64], v: &[f64]) -> Result<(), FlexError> {
-    for i in 0..model.nq {
+pub(crate) fn check_finite<S: MechanicalSystem + ?Sized>(
+    model: &S,
+    t: f64,
+    q: &[f64],
+    v: &[f64],
+) -> Result<(), FlexError> {
+    for i in 0..model.coordinate_count() {
         if !q[i].is_finite() || !v[i].is_finite() {
-            let body = (0..model.nbody())
-                .find(|&b| model.body_coordinates(b).contains(&i))
-                .map_or("?", |b| model.body_name(b));
             return Err(FlexError::NonFinite {
                 time: t,
-                body: body.to_string(),
+                body: model.coordinate_owner(i),
             });
         }
     }

@@ -18,9 +18,12 @@
 //!   `M q̈ + C_qᵀλ = Q`, `C = 0`, with generalized-α ([`GeneralizedAlpha`], index 3, fixed
 //!   step); λ of a driver is its actuator force or torque (−λ on the driven side).
 //! * [`bdf`]: [`Bdf`], variable-order (1–5) variable-step BDF (DASSL's Gear method) on the
-//!   stabilised index-2 (Gear–Gupta–Leimkuhler) form, with local error control; the same
-//!   [`Solution`] and monitors.
-//! * [`benchmarks`]: published benchmark models (Andrews' squeezing mechanism).
+//!   stabilised index-2 (Gear–Gupta–Leimkuhler) form, with local error control and optional
+//!   interpolated output times; the same [`Solution`] and monitors, for a [`Model`] or any
+//!   [`MechanicalSystem`].
+//! * [`benchmarks`]: published benchmark models (Andrews' squeezing mechanism; Simeon's
+//!   flexible slider-crank in the test set's own coordinates — a [`MechanicalSystem`] run by
+//!   [`Bdf::integrate_system`] — and built with our FE rod).
 //!
 //! The multibody layer is planar (the source paper's mechanisms are planar); the beam
 //! element is 3-D and the planar bodies use its in-plane restriction.
@@ -73,4 +76,4 @@ pub use integrator::{
 };
 pub use model::*;
 pub use statics::{Equilibrium, static_equilibrium};
-pub use system::{Data, Energy, Model};
+pub use system::{Data, Energy, MechanicalSystem, Model};

@@ -77,15 +77,120 @@ pub struct Data {
 impl Data {
     /// Workspace for `model`.
     pub fn new(model: &Model) -> Self {
+        let mut data = Self::sized(model.nq, model.nc);
+        data.work = vec![0.0; model.max_work];
+        data
+    }
+
+    /// Workspace for a system with `nq` coordinates and `nc` constraint equations (no
+    /// scratch space; [`MechanicalSystem::workspace`] of systems other than [`Model`]).
+    pub fn sized(nq: usize, nc: usize) -> Self {
         Self {
-            mass_matrix: DMatrix::zeros(model.nq, model.nq),
-            forces: DVector::zeros(model.nq),
-            constraints: DVector::zeros(model.nc),
-            jacobian: DMatrix::zeros(model.nc, model.nq),
-            constraints_t: DVector::zeros(model.nc),
-            constraints_tt: DVector::zeros(model.nc),
-            work: vec![0.0; model.max_work],
+            mass_matrix: DMatrix::zeros(nq, nq),
+            forces: DVector::zeros(nq),
+            constraints: DVector::zeros(nc),
+            jacobian: DMatrix::zeros(nc, nq),
+            constraints_t: DVector::zeros(nc),
+            constraints_tt: DVector::zeros(nc),
+            work: Vec::new(),
         }
+    }
+}
+
+/// A constrained mechanical system `M(q) q̈ + C_qᵀλ = Q(q, q̇, t)`, `C(q, t) = 0` in any
+/// coordinates: everything the [`Bdf`](crate::bdf::Bdf) integrator, the consistent
+/// accelerations and the output monitors evaluate. [`Model`] (absolute coordinates built from
+/// bodies, joints and forces) is one; a published benchmark in its own coordinates, such as
+/// the test set's modal slider-crank
+/// [`ModalSliderCrank`](crate::benchmarks::crank::ModalSliderCrank), is another, so it runs
+/// through the same integrator instead of a separate solver.
+pub trait MechanicalSystem {
+    /// Number of generalised coordinates nq.
+    fn coordinate_count(&self) -> usize;
+    /// Number of constraint equations nc.
+    fn constraint_count(&self) -> usize;
+    /// A workspace sized for this system.
+    fn workspace(&self) -> Data {
+        Data::sized(self.coordinate_count(), self.constraint_count())
+    }
+    /// Fills `data.mass_matrix` with M(q).
+    fn mass_matrix(&self, q: &[f64], data: &mut Data);
+    /// Fills `data.forces` with Q(q, q̇, t) (applied, elastic and quadratic-velocity forces).
+    fn generalized_forces(&self, q: &[f64], v: &[f64], t: f64, data: &mut Data);
+    /// Fills `data.constraints` with C(q, t), `data.constraints_t` with ∂C/∂t and
+    /// `data.constraints_tt` with ∂²C/∂t² (C_qt must vanish: C_t independent of q).
+    fn constraints(&self, q: &[f64], t: f64, data: &mut Data);
+    /// Fills `data.jacobian` with C_q(q).
+    fn constraint_jacobian(&self, q: &[f64], data: &mut Data);
+    /// γ = −(C_q q̇)_q q̇ − C_tt, the right-hand side of the acceleration constraints
+    /// C_q q̈ = γ (used for consistent accelerations and multipliers, not by the BDF).
+    ///
+    /// Default: the convective part from central differences of C_q q̇ along q̇ (at fixed
+    /// t), C_tt analytic. Keeping the time derivative analytic matters where a prescribed
+    /// function's jerk jumps (the start and end of a table), which a difference in t would
+    /// smear. The difference loses ~ε‖C_q q̇‖/δ to round-off (δ ≈ 10⁻⁶/‖q̇‖∞): systems with
+    /// small accelerations among large velocities override it with the analytic γ.
+    fn constraint_gamma(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        t: f64,
+        data: &mut Data,
+    ) -> DVector<f64> {
+        let eps = 1e-6 / (1.0 + v.amax());
+        let mut cdot = |s: f64| {
+            let qs = q + v * s;
+            self.constraint_jacobian(qs.as_slice(), data);
+            &data.jacobian * v
+        };
+        let convective = (cdot(eps) - cdot(-eps)) / (2.0 * eps);
+        self.constraints(q.as_slice(), t, data);
+        -convective - &data.constraints_tt
+    }
+    /// Energy of a state (monitor only). May use `data.mass_matrix` as scratch.
+    fn energy(&self, q: &[f64], v: &[f64], data: &mut Data) -> Energy;
+    /// Name of what owns coordinate `index` (a body), for error messages.
+    fn coordinate_owner(&self, index: usize) -> String;
+    /// Name of the constraint that owns equation `row`, and the equation within it, for
+    /// error messages. Default: ("equation {row}", 0).
+    fn constraint_label(&self, row: usize) -> (String, usize) {
+        (format!("equation {row}"), 0)
+    }
+}
+
+impl MechanicalSystem for Model {
+    fn coordinate_count(&self) -> usize {
+        self.nq
+    }
+    fn constraint_count(&self) -> usize {
+        self.nc
+    }
+    fn workspace(&self) -> Data {
+        Data::new(self)
+    }
+    fn mass_matrix(&self, q: &[f64], data: &mut Data) {
+        Model::mass_matrix(self, q, data)
+    }
+    fn generalized_forces(&self, q: &[f64], v: &[f64], t: f64, data: &mut Data) {
+        Model::generalized_forces(self, q, v, t, data)
+    }
+    fn constraints(&self, q: &[f64], t: f64, data: &mut Data) {
+        Model::constraints(self, q, t, data)
+    }
+    fn constraint_jacobian(&self, q: &[f64], data: &mut Data) {
+        Model::constraint_jacobian(self, q, data)
+    }
+    fn energy(&self, q: &[f64], v: &[f64], data: &mut Data) -> Energy {
+        Model::energy(self, q, v, data)
+    }
+    fn coordinate_owner(&self, index: usize) -> String {
+        (0..self.nbody())
+            .find(|&b| self.body_coordinates(b).contains(&index))
+            .map_or_else(|| "?".to_string(), |b| self.body_name(b).to_string())
+    }
+    fn constraint_label(&self, row: usize) -> (String, usize) {
+        let (name, eq) = self.constraint_of_row(row);
+        (name.to_string(), eq)
     }
 }
 
@@ -720,43 +825,7 @@ impl Model {
     /// # Errors
     /// [`FlexError::RedundantConstraints`].
     pub fn check_constraint_rank(&self, q: &[f64], data: &mut Data) -> Result<(), FlexError> {
-        if self.nc == 0 {
-            return Ok(());
-        }
-        self.constraint_jacobian(q, data);
-        let jac = &data.jacobian;
-        let scale = jac.abs().max().max(1e-300);
-        let svd = jac.clone().svd(false, false);
-        let rank = svd
-            .singular_values
-            .iter()
-            .filter(|&&s| s > 1e-10 * scale)
-            .count();
-        if rank == self.nc {
-            return Ok(());
-        }
-        // first row that is dependent on the ones before it
-        let mut basis: Vec<DVector<f64>> = Vec::new();
-        for r in 0..self.nc {
-            let mut row = jac.row(r).transpose();
-            let norm0 = row.norm();
-            for b in &basis {
-                let p = b.dot(&row);
-                row -= b * p;
-            }
-            if row.norm() <= 1e-10 * norm0.max(scale) {
-                let (name, eq) = self.constraint_of_row(r);
-                return Err(FlexError::RedundantConstraints {
-                    constraint: name.to_string(),
-                    equation: eq,
-                    rank,
-                    rows: self.nc,
-                });
-            }
-            let n = row.norm();
-            basis.push(row / n);
-        }
-        Ok(())
+        check_constraint_rank(self, q, data)
     }
 
     /// Names of the bodies, in index order.
@@ -784,4 +853,54 @@ impl Model {
             _ => None,
         }
     }
+}
+
+/// Checks that C_q of `system` has full row rank at `q`; names the first dependent
+/// constraint ([`MechanicalSystem::constraint_label`]).
+///
+/// # Errors
+/// [`FlexError::RedundantConstraints`].
+pub(crate) fn check_constraint_rank<S: MechanicalSystem + ?Sized>(
+    system: &S,
+    q: &[f64],
+    data: &mut Data,
+) -> Result<(), FlexError> {
+    let nc = system.constraint_count();
+    if nc == 0 {
+        return Ok(());
+    }
+    system.constraint_jacobian(q, data);
+    let jac = &data.jacobian;
+    let scale = jac.abs().max().max(1e-300);
+    let svd = jac.clone().svd(false, false);
+    let rank = svd
+        .singular_values
+        .iter()
+        .filter(|&&s| s > 1e-10 * scale)
+        .count();
+    if rank == nc {
+        return Ok(());
+    }
+    // first row that is dependent on the ones before it
+    let mut basis: Vec<DVector<f64>> = Vec::new();
+    for r in 0..nc {
+        let mut row = jac.row(r).transpose();
+        let norm0 = row.norm();
+        for b in &basis {
+            let p = b.dot(&row);
+            row -= b * p;
+        }
+        if row.norm() <= 1e-10 * norm0.max(scale) {
+            let (name, eq) = system.constraint_label(r);
+            return Err(FlexError::RedundantConstraints {
+                constraint: name,
+                equation: eq,
+                rank,
+                rows: nc,
+            });
+        }
+        let n = row.norm();
+        basis.push(row / n);
+    }
+    Ok(())
 }

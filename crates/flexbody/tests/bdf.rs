@@ -155,3 +155,46 @@ fn bad_settings_and_failures_are_typed() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Output times: one run sampled on a grid by the BDF interpolant (DASSL's DDATRP) agrees
+/// with separate runs that land on each grid time, to the tolerance level (both carry a
+/// global error of ~10 tol; the interpolant's own error is of the local-error order), and
+/// the samples are exactly at the requested times. Unordered or out-of-range times are
+/// typed errors.
+#[test]
+fn output_times_interpolate_between_steps() {
+    let (model, s0) = pendulum();
+    let tol = 1e-9;
+    let times: Vec<f64> = (1..=8).map(|k| 0.1 * k as f64).collect();
+    let grid = Bdf {
+        output_times: times.clone(),
+        ..Bdf::new(tol, tol)
+    };
+    let sol = simulate(&model, &grid, &s0, 0.8).unwrap();
+    assert_eq!(sol.samples.len(), times.len() + 1);
+    let mut worst: f64 = 0.0;
+    for (s, &t) in sol.samples[1..].iter().zip(&times) {
+        assert_eq!(s.t, t);
+        let direct = simulate(&model, &Bdf::new(tol, tol), &s0, t).unwrap();
+        let d = direct.samples.last().unwrap();
+        let err = (s.q[2] - d.q[2]).abs().max((s.v[2] - d.v[2]).abs() / 5.42);
+        worst = worst.max(err);
+        // interpolated positions meet the constraint to the interpolation accuracy
+        assert!(s.position_residual < 1e3 * tol, "{:e}", s.position_residual);
+    }
+    eprintln!("interpolated vs landed: max {worst:e} (angle rad, rate / 5.42 rad/s)");
+    assert!(worst < 1e2 * tol, "{worst:e}");
+    for bad in [vec![0.2, 0.1], vec![0.5, 0.9]] {
+        let settings = Bdf {
+            output_times: bad,
+            ..Bdf::new(tol, tol)
+        };
+        assert!(matches!(
+            simulate(&model, &settings, &s0, 0.8),
+            Err(FlexError::InvalidSetting {
+                name: "output_times",
+                ..
+            })
+        ));
+    }
+}
