@@ -89,11 +89,10 @@
 //!   agree with closed forms (torus equator and meridian, round ellipsoid) within 3e-12 m
 //!   and with OpenSim's `Scholz2015GeometryPath` within 3e-12 relative (measured; the tests
 //!   assert 1e-9 m, 5e-9 m and 1e-6). A warm-started solve (end point moved 1e-4 m,
-//!   tolerance 1e-12) took 10 µs on the ellipsoid and 5–6 µs on the torus on a loaded 2-core
-//!   machine (load 5.5–7; 56–58 µs and 13–21 µs with the earlier RK4 integrator in the same
-//!   session), 1.2 µs at Simbody's 0.1°, in `benches/wrapping.rs`: still above the 5 µs
-//!   target on the ellipsoid at that load; about a third of it is the Newton bookkeeping
-//!   (the closed-form sphere through the same solver takes 3.5 µs).
+//!   tolerance 1e-12) takes 5.0 µs on the ellipsoid and 2.4 µs on the torus (criterion
+//!   medians on an idle 2-core machine, `benches/wrapping.rs`; about 56 and 13–21 µs with the
+//!   earlier RK4 integrator), 0.67 µs at Simbody's 0.1°: the ellipsoid sits at the 5 µs
+//!   target, the torus under it; a good part of the rest is Newton bookkeeping.
 //! * On one of 32 `Scholz2015GeometryPath` fixture cases (a cylinder) Simbody's length is
 //!   below the closed-form shortest path outside the cylinder; ours is the closed form.
 //! * Capsule ([`Surface::Capsule`]): C¹, so lengths and gradients stay continuous when a
