@@ -159,6 +159,16 @@ pub struct Solution {
     pub stats: Stats,
 }
 
+impl Solution {
+    /// The constraint-drift monitors over all samples: the largest position residual |C| and
+    /// the largest velocity residual |C_q v + C_t|.
+    pub fn max_residuals(&self) -> (f64, f64) {
+        self.samples.iter().fold((0.0, 0.0), |(p, v), s| {
+            (p.max(s.position_residual), v.max(s.velocity_residual))
+        })
+    }
+}
+
 fn lu_solve(
     m: &mut DMatrix<f64>,
     b: &mut DVector<f64>,

@@ -74,16 +74,7 @@ fn pendulum_half_period_matches_elliptic_integral() {
         // both constraint levels are equations of the GGL form, met at every step to the
         // Newton accuracy: a fraction of the weight rtol·|y| + atol of the increments, with
         // |v| ≤ ω_max = √(2 m g d / (J + m d²)) = 5.42 rad/s
-        let pos = sol
-            .samples
-            .iter()
-            .map(|s| s.position_residual)
-            .fold(0.0, f64::max);
-        let vel = sol
-            .samples
-            .iter()
-            .map(|s| s.velocity_residual)
-            .fold(0.0, f64::max);
+        let (pos, vel) = sol.max_residuals();
         eprintln!("max |C| {pos:e} m, max |C_q v| {vel:e} m/s");
         assert!(
             pos < tol && vel < 10.0 * tol * (1.0 + 5.42),

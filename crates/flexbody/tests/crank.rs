@@ -180,16 +180,7 @@ fn bdf_reproduces_reference_at_0_1() {
     }
     // both constraint levels are equations of the GGL form, met at every step to the Newton
     // accuracy, a fraction of the weights rtol·|y| + atol: |φ₁| ≤ 15 rad, |φ̇₁| = 150 rad/s
-    let pos = sol
-        .samples
-        .iter()
-        .map(|s| s.position_residual)
-        .fold(0.0, f64::max);
-    let vel = sol
-        .samples
-        .iter()
-        .map(|s| s.velocity_residual)
-        .fold(0.0, f64::max);
+    let (pos, vel) = sol.max_residuals();
     eprintln!("max |C| {pos:e}, max |C_q v + C_t| {vel:e}");
     assert!(pos <= RTOL * 15.0 && vel <= RTOL * 150.0, "{pos:e} {vel:e}");
 }

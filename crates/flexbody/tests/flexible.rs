@@ -231,11 +231,7 @@ fn flexible_pendulum_conserves_energy() {
         .iter()
         .map(|s| s.energy.strain)
         .fold(0.0, f64::max);
-    let cmax = sol
-        .samples
-        .iter()
-        .map(|s| s.position_residual)
-        .fold(0.0, f64::max);
+    let cmax = sol.max_residuals().0;
     eprintln!(
         "energy drift {drift:e}, max strain energy {strain:e} J, |C| {cmax:e}, {:?}",
         sol.stats

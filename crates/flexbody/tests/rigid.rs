@@ -88,11 +88,7 @@ fn pendulum_conserves_energy_and_constraints() {
         .map(|s| (s.energy.total() - e0).abs())
         .fold(0.0, f64::max)
         / scale;
-    let cmax = sol
-        .samples
-        .iter()
-        .map(|s| s.position_residual)
-        .fold(0.0, f64::max);
+    let cmax = sol.max_residuals().0;
     eprintln!(
         "energy drift {drift:e} (rel. m g d), max |C| {cmax:e}, stats {:?}",
         sol.stats
