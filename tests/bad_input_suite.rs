@@ -44,6 +44,18 @@ fn lines(text: &str, n: usize) -> String {
     text.split_inclusive('\n').take(n).collect()
 }
 
+/// `text` with the `<location>` of path point `point` replaced by `location`.
+fn with_point_location(text: &str, point: &str, location: &str) -> String {
+    let p = text.find(&format!("<PathPoint name=\"{point}\">")).unwrap();
+    let loc = p + text[p..].find("<location>").unwrap();
+    let end = loc + text[loc..].find("</location>").unwrap() + "</location>".len();
+    format!(
+        "{}<location>{location}</location>{}",
+        &text[..loc],
+        &text[end..]
+    )
+}
+
 fn sinew(args: &[&str]) -> (bool, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_sinew"))
         .arg("--quiet")
@@ -342,15 +354,7 @@ fn path_point_inside_a_wrap_obstacle_warns_or_with_strict_fails() {
     // runs such models (walk3d has one), so by default the run goes on with one warning line
     // naming file, muscle, point and obstacle; `--strict` refuses it with the same names.
     let dir = scratch("wrap");
-    let text = read(ARM26);
-    let p4 = text.find("<PathPoint name=\"TRIlat-P4\">").unwrap();
-    let loc = p4 + text[p4..].find("<location>").unwrap();
-    let end = loc + text[loc..].find("</location>").unwrap() + "</location>".len();
-    let text = format!(
-        "{}<location>0.0028 -0.2919 -0.0069</location>{}",
-        &text[..loc],
-        &text[end..]
-    );
+    let text = with_point_location(&read(ARM26), "TRIlat-P4", "0.0028 -0.2919 -0.0069");
     let model = put(&dir, "inside.osim", &text);
     let out = dir.join("out");
     let mot = asset(ARM26_IK);
@@ -392,15 +396,7 @@ fn path_point_entering_a_wrap_obstacle_in_some_poses_is_not_wrapped_there() {
     // `TRI` cylinder's centre at zero flexion (humerus → ulna offset 0.0061 −0.2904 −0.0123);
     // the run must give finite, positive lengths at every frame.
     let dir = scratch("wrap-some");
-    let text = read(ARM26);
-    let p5 = text.find("<PathPoint name=\"TRIlat-P5\">").unwrap();
-    let loc = p5 + text[p5..].find("<location>").unwrap();
-    let end = loc + text[loc..].find("</location>").unwrap() + "</location>".len();
-    let text = format!(
-        "{}<location>-0.0033 -0.0015 0.0054</location>{}",
-        &text[..loc],
-        &text[end..]
-    );
+    let text = with_point_location(&read(ARM26), "TRIlat-P5", "-0.0033 -0.0015 0.0054");
     let model = put(&dir, "some.osim", &text);
     let out = dir.join("out");
     let mot = asset(ARM26_IK);

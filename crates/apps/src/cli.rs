@@ -242,15 +242,16 @@ static STRICT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::ne
 /// error with `--strict` and otherwise one warning line on stderr naming the file and points.
 pub(crate) fn import_model(path: &Path) -> Result<musculoskeletal::Model> {
     let model = musculoskeletal::Model::import(path)?;
+    if STRICT.load(std::sync::atomic::Ordering::Relaxed) {
+        model.refuse_points_inside_wraps().map_err(|e| {
+            musculoskeletal::MusculoskeletalError::InFile {
+                path: path.to_path_buf(),
+                source: Box::new(e),
+            }
+        })?;
+    }
     let inside = model.points_inside_wrap_obstacles();
     if !inside.is_empty() {
-        if STRICT.load(std::sync::atomic::Ordering::Relaxed) {
-            return Err(musculoskeletal::MusculoskeletalError::InFile {
-                path: path.to_path_buf(),
-                source: Box::new(model.refuse_points_inside_wraps().unwrap_err()),
-            }
-            .into());
-        }
         let list: Vec<String> = inside.iter().map(ToString::to_string).collect();
         eprintln!(
             "sinew: warning: {}: {} path point(s) inside their own wrap obstacles, so those wraps never engage (as in OpenSim; --strict refuses): {}",

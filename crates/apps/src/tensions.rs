@@ -59,9 +59,7 @@ struct GroupEntry {
 /// # Errors
 /// [`AppError::Usage`] for malformed TOML (with its position) or an unknown muscle.
 pub fn parse_groups(file: &Path, text: &str, model: &Model) -> Result<Vec<(String, Vec<String>)>> {
-    let groups = toml::from_str::<GroupsFile>(text)
-        .map_err(|e| AppError::Usage(format!("{}: {e}", file.display())))?
-        .group;
+    let groups = parse_toml::<GroupsFile>(file, text)?.group;
     // name the file for a member the model lacks (the analysis only knows the group)
     for g in &groups {
         if let Some(m) = g.members.iter().find(|m| model.muscle_index(m).is_none()) {
@@ -81,7 +79,12 @@ fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
         path: path.to_path_buf(),
         source,
     })?;
-    toml::from_str(&text).map_err(|e| AppError::Usage(format!("{}: {e}", path.display())))
+    parse_toml(path, &text)
+}
+
+/// TOML `text` of `file` as a `T`, the error naming the file.
+fn parse_toml<T: serde::de::DeserializeOwned>(file: &Path, text: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| AppError::Usage(format!("{}: {e}", file.display())))
 }
 
 /// What `sinew tensions` runs on.

@@ -415,13 +415,11 @@ impl Model {
         let mut sk = skeleton::Data::new(&self.skeleton);
         skeleton::forward_kinematics(&self.skeleton, &mut sk, &skeleton::neutral(&self.skeleton))?;
         let pose = |b: usize| -> Result<Isometry3<f64>> {
-            let t = skeleton::body_pose(&self.skeleton, &sk, b)?;
-            Ok(Isometry3::from_parts(
-                Translation3::from(t.translation),
-                UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(
-                    t.rotation,
-                )),
-            ))
+            Ok(crate::paths::iso(&skeleton::body_pose(
+                &self.skeleton,
+                &sk,
+                b,
+            )?))
         };
         for (m, def) in self.muscles.iter().zip(&self.description.muscles) {
             for &(w, range, _) in &m.wraps {

@@ -107,7 +107,8 @@ impl PathData {
     }
 }
 
-fn iso(t: &Transform) -> Isometry3<f64> {
+/// A skeleton transform as an isometry.
+pub(crate) fn iso(t: &Transform) -> Isometry3<f64> {
     Isometry3::from_parts(
         t.translation.into(),
         nalgebra::UnitQuaternion::from_rotation_matrix(

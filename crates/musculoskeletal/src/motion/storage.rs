@@ -561,17 +561,11 @@ impl Storage {
         }
         let mut out = self.clone();
         out.labels.extend(extra.iter().map(|(l, _, _)| l.clone()));
-        out.values = self
-            .values
-            .chunks(ncol.max(1))
-            .take(self.time.len())
-            .flat_map(|row| {
-                row.iter()
-                    .copied()
-                    .chain(extra.iter().map(|&(_, j, f)| f * row[j]))
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        out.values = Vec::with_capacity(self.time.len() * (ncol + extra.len()));
+        for row in self.values.chunks(ncol.max(1)).take(self.time.len()) {
+            out.values.extend_from_slice(row);
+            out.values.extend(extra.iter().map(|&(_, j, f)| f * row[j]));
+        }
         out.validate()?;
         Ok(out)
     }
